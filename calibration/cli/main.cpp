@@ -1,0 +1,59 @@
+// calidem: calibration of DEM parameters against laboratory tests. Dispatches subcommands and
+// is the one place where errors are caught, printed and turned into a non-zero exit code.
+#include "calibration/cli/commands.hpp"
+#include "dem/input_error.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <string_view>
+
+namespace {
+
+struct Command {
+  std::string_view name;
+  std::string_view usage;
+  std::function<int(const calidem::cli::Args&)> run;
+};
+
+const Command commands[] = {
+    {"demo", "demo [--steps N] [--threads T]   short settling simulation of paired particles",
+     calidem::cli::demo},
+    {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
+     calidem::cli::contact_curve},
+    {"bench", "bench [--workload A|B] [--steps N] [--threads T]   kernel benchmark", calidem::cli::bench},
+};
+
+void print_usage() {
+  std::fprintf(stderr, "usage: calidem COMMAND [ARGS]\ncommands:\n");
+  for (const auto& c : commands) std::fprintf(stderr, "  %.*s\n", int(c.usage.size()), c.usage.data());
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    print_usage();
+    return 2;
+  }
+  const std::string_view name = argv[1];
+  if (name == "-h" || name == "--help") {
+    print_usage();
+    return 0;
+  }
+  for (const auto& c : commands) {
+    if (c.name != name) continue;
+    try {
+      return c.run(calidem::cli::Args(argv + 2, argv + argc));
+    } catch (const dem::InputError& e) {
+      std::fprintf(stderr, "calidem %s: input error: %s\n", argv[1], e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "calidem %s: error: %s\n", argv[1], e.what());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "calidem: unknown command '%s'\n", argv[1]);
+  print_usage();
+  return 2;
+}
