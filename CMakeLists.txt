@@ -18,7 +18,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(doctest REQUIRED)
 
 add_library(calidem_warnings INTERFACE)
-target_compile_options(calidem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+target_compile_options(calidem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                                  -Wno-restrict) # GCC 12 false positives in std::string
 if(CALIDEM_SANITIZE)
   # No recover: any report fails the test that triggered it.
   target_compile_options(calidem_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all

@@ -1,7 +1,10 @@
 add_library(calidem_dem
   contact/eepa.cpp
   clump.cpp
-  placeholder.cpp
+  insertion.cpp
+  neighbor_list.cpp
+  settle.cpp
+  world.cpp
 )
 target_include_directories(calidem_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calidem_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json

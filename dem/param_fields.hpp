@@ -22,9 +22,9 @@ template <class P> struct Field {
   std::string_view name;
   std::string_view unit; // SI unit as text, "1" for dimensionless
   double P::*member;
-  double lower;              // allowed range [lower, upper]
-  double upper;              //
-  bool lower_open = false;   // true: value must be > lower
+  double lower;                                       // allowed range [lower, upper]
+  double upper;                                       //
+  bool lower_open = false;                            // true: value must be > lower
   std::optional<double> default_value = std::nullopt; // nullopt: required
   std::string_view meaning = "";
 };
@@ -47,7 +47,8 @@ template <class P> void check_field(const Field<P>& f, double v, const std::stri
   if (!std::isfinite(v)) throw InputError(where, "must be a finite number, got " + format_number(v));
   const bool low_ok = f.lower_open ? v > f.lower : v >= f.lower;
   if (!low_ok || v > f.upper)
-    throw InputError(where, "value " + format_number(v) + " is outside the allowed range " + describe_range(f));
+    throw InputError(where,
+                     "value " + format_number(v) + " is outside the allowed range " + describe_range(f));
 }
 
 /// Reads the fields of P from a JSON object. Unknown keys are errors, missing required
@@ -69,7 +70,8 @@ P parse_fields(const nlohmann::json& j, const std::string& path, const std::arra
     const std::string where = path + "." + std::string(f.name);
     const auto it = j.find(std::string(f.name));
     if (it == j.end()) {
-      if (!f.default_value) throw InputError(where, "missing required field (" + std::string(f.meaning) + ")");
+      if (!f.default_value)
+        throw InputError(where, "missing required field (" + std::string(f.meaning) + ")");
       out.*(f.member) = *f.default_value;
     } else {
       if (!it->is_number()) throw InputError(where, "must be a number in " + std::string(f.unit));

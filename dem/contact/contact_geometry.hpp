@@ -1,6 +1,7 @@
 #pragma once
 // What every contact sub-model sees of a contact: its overlap and the sizes and masses that
 // set its stiffness. Walls are spheres of infinite radius and infinite mass.
+#include <algorithm>
 #include <limits>
 
 namespace dem {
@@ -27,7 +28,8 @@ struct NormalForce {
   double stiffness; // N/m, tangent stiffness dF/d(overlap) of the branch in use
   /// The compressive load that sets the Coulomb and rolling limits: the normal force
   /// without its adhesive part, so that adhesion raises the friction limit (as in JKR).
-  double load() const { return force - adhesive; }
+  /// Never negative (viscous damping can make a separating contact pull).
+  double load() const { return std::max(0.0, force - adhesive); }
 };
 
 } // namespace dem

@@ -1,0 +1,58 @@
+#pragma once
+// Tiny option parser for the subcommands: "--name value" pairs and positional arguments.
+// Unknown options are errors that name the option.
+#include "calibration/cli/commands.hpp"
+#include "dem/input_error.hpp"
+
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <string>
+
+namespace calidem::cli {
+
+struct ParsedArgs {
+  std::map<std::string, std::string> options;
+  Args positional;
+
+  bool has(const std::string& k) const { return options.count(k) != 0; }
+  std::string get(const std::string& k, const std::string& fallback) const {
+    const auto it = options.find(k);
+    return it == options.end() ? fallback : it->second;
+  }
+  double number(const std::string& k, double fallback) const {
+    const auto it = options.find(k);
+    if (it == options.end()) return fallback;
+    char* end = nullptr;
+    const double v = std::strtod(it->second.c_str(), &end);
+    if (end == it->second.c_str() || *end != '\0')
+      throw dem::InputError("--" + k, "expected a number, got '" + it->second + "'");
+    return v;
+  }
+  long integer(const std::string& k, long fallback, long lo, long hi) const {
+    const double v = number(k, static_cast<double>(fallback));
+    if (v != static_cast<double>(static_cast<long>(v)) || v < static_cast<double>(lo) ||
+        v > static_cast<double>(hi))
+      throw dem::InputError("--" + k, "expected an integer in [" + std::to_string(lo) + ", " +
+                                          std::to_string(hi) + "]");
+    return static_cast<long>(v);
+  }
+};
+
+inline ParsedArgs parse_args(const Args& args, const std::set<std::string>& known) {
+  ParsedArgs p;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.rfind("--", 0) == 0) {
+      const std::string key = a.substr(2);
+      if (!known.count(key)) throw dem::InputError(a, "unknown option");
+      if (i + 1 >= args.size()) throw dem::InputError(a, "needs a value");
+      p.options[key] = args[++i];
+    } else {
+      p.positional.push_back(a);
+    }
+  }
+  return p;
+}
+
+} // namespace calidem::cli

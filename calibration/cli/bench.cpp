@@ -1,0 +1,173 @@
+// calidem bench: the kernel benchmark. A dense bed in a 40 mm cylinder is compressed by a top
+// platen at 25 mm/s so that contacts dominate the cost.
+//   Workload A: 20,000 spheres, Hertz-Mindlin (the LIGGGHTS comparison case).
+//   Workload B: 10,000 paired particles (20,000 spheres), EEPA with the seed paper's Table 2.
+// The pour and settle are untimed; only the compression steps are timed.
+#include "calibration/cli/args.hpp"
+#include "calibration/cli/commands.hpp"
+#include "dem/contact/material.hpp"
+#include "dem/insertion.hpp"
+#include "dem/settle.hpp"
+#include "dem/world.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <omp.h>
+#include <sys/resource.h>
+
+namespace calidem::cli {
+
+namespace {
+
+using namespace dem;
+
+// Seed paper, Table 2.
+constexpr double table2_radius = 0.85e-3; // m
+constexpr double table2_density = 4150;   // kg/m^3
+constexpr double table2_youngs = 6.13e6;  // Pa
+constexpr double table2_poisson = 0.225;  // 1
+constexpr double table2_k1 = 1.0e5;       // N/m^1.5
+constexpr double table2_k2 = 4.0e6;       // N/m^1.5
+constexpr double table2_sliding = 0.5;    // particle-particle
+constexpr double table2_rolling = 0.005;  // particle-particle
+constexpr double table2_platen_friction = 0.5;
+constexpr double table2_time_step = 2.5e-6; // s
+
+struct Workload {
+  char name;
+  std::size_t spheres;   // target number of spheres
+  double surface_energy; // J/m^2 (B only)
+};
+
+double peak_memory_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0; // ru_maxrss is in KiB on Linux
+}
+
+ContactModel model_for(const Workload& w) {
+  const ElasticMaterial mat{table2_youngs, table2_poisson};
+  MindlinTangential tangential{effective_shear_modulus(mat), 1, {}};
+  if (w.name == 'A') {
+    const double beta = damping_ratio(0.5);
+    tangential.damping = {beta};
+    return {HertzMindlinLaw{HertzNormal{effective_youngs_modulus(mat), {beta}}, tangential},
+            {table2_sliding, 0.0}};
+  }
+  EepaParams p;
+  p.k1 = table2_k1;
+  p.k2 = table2_k2;
+  p.surface_energy = w.surface_energy;
+  return {EepaLaw{EepaDampedNormal{EepaNormal(p), {}}, tangential}, {table2_sliding, table2_rolling}};
+}
+
+struct Bed {
+  World world;
+  double mould_radius;
+  std::size_t platen = 0;
+};
+
+/// Pours the bodies into the cylinder and lets them settle (untimed).
+Bed make_bed(const Workload& w) {
+  const bool pairs = w.name == 'B';
+  const std::size_t bodies = pairs ? w.spheres / 2 : w.spheres;
+  // The 40 mm mould at 20,000 spheres; other sizes scale the diameter with N^(1/3) so the
+  // bed keeps its shape.
+  const double mould_radius = 0.020 * std::cbrt(static_cast<double>(w.spheres) / 20000.0);
+  WorldSettings settings;
+  settings.time_step = pairs ? table2_time_step : 1e-5; // Hertz settles with a larger, still safe, step
+  settings.domain_min = Vec3(-2 * mould_radius, -2 * mould_radius, -0.05);
+  settings.domain_max = Vec3(2 * mould_radius, 2 * mould_radius, 2.0);
+  Bed bed{World(model_for(w), settings), mould_radius};
+  World& world = bed.world;
+  const BodyTemplate t = pairs ? make_paired_sphere(table2_radius, 1.5, table2_density)
+                               : make_sphere(table2_radius, table2_density);
+  const Index tid = world.add_template(t);
+
+  world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {table2_platen_friction, 0.0}));
+  world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1.0, 10.0}, {0.0, 0.0}));
+
+  // Loose random placement (bounding-sphere packing fraction about 0.2), falling at 0.5 m/s.
+  const double body_volume = t.mass / table2_density;
+  const double column = static_cast<double>(bodies) * body_volume / 0.2 / (pi * mould_radius * mould_radius);
+  Rng rng(20261214);
+  const auto placed = random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
+                                        t, bodies, 0.05 * table2_radius, rng);
+  if (placed.size() < bodies) throw std::runtime_error("bench: could not place all bodies");
+  for (const auto& p : placed) world.add_body(tid, p.position, p.orientation, Vec3(0, 0, -0.5));
+
+  std::printf("settling %zu bodies (%zu spheres) in a %.1f mm cylinder ...\n", bodies, world.spheres().size(),
+              2e3 * mould_radius);
+  std::fflush(stdout);
+  const auto t0 = std::chrono::steady_clock::now();
+  const double ke_threshold = 1e-5 * static_cast<double>(bodies) / 10000.0; // the paper's 1e-5 J at 10,000
+  run_until(
+      world, [&](const World& wd) { return wd.time() > 0.15 && wd.kinetic_energy() < ke_threshold; },
+      {3.0, "bench settle", 2000},
+      [&](const World& wd) {
+        std::printf("  t = %.3f s  kinetic energy %.3e J  contacts/sphere %.2f\n", wd.time(),
+                    wd.kinetic_energy(),
+                    2.0 * static_cast<double>(wd.contact_stats().sphere_contacts) /
+                        static_cast<double>(wd.spheres().size()));
+        std::fflush(stdout);
+      });
+  std::printf("settled at t = %.3f s in %.1f s wall\n", world.time(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return bed;
+}
+
+} // namespace
+
+int bench(const Args& args) {
+  const auto a = parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy"});
+  const std::string wl = a.get("workload", "A");
+  if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
+  const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
+  const long threads = a.integer("threads", omp_get_max_threads(), 1, 1024);
+  const Workload w{wl[0], static_cast<std::size_t>(a.integer("spheres", 20000, 2, 100000000)),
+                   a.number("surface-energy", 8.0)};
+  omp_set_num_threads(static_cast<int>(threads));
+
+  Bed bed = make_bed(w);
+  World& world = bed.world;
+  world.set_time_step(table2_time_step);
+  double top = 0;
+  for (std::size_t s = 0; s < world.spheres().size(); ++s)
+    top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
+  bed.platen = world.add_wall(plane_wall("top platen", Vec3(0, 0, top), -Vec3::UnitZ(),
+                                         {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
+
+  const auto t0 = std::chrono::steady_clock::now();
+  double contacts_sum = 0;
+  int samples = 0;
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, steps / 20);
+  for (std::uint64_t done = 0; done < steps;) {
+    const std::uint64_t n = std::min(chunk, steps - done);
+    world.run(n);
+    done += n;
+    const auto& st = world.contact_stats();
+    contacts_sum += (2.0 * static_cast<double>(st.sphere_contacts) + static_cast<double>(st.wall_contacts)) /
+                    static_cast<double>(world.spheres().size());
+    ++samples;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double n_spheres = static_cast<double>(world.spheres().size());
+  const double area = pi * bed.mould_radius * bed.mould_radius;
+
+  std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %ld threads\n", w.name,
+              world.bodies().size(), world.spheres().size(),
+              w.name == 'A' ? "Hertz-Mindlin" : "EEPA (Table 2)", static_cast<unsigned long long>(steps),
+              world.time_step(), threads);
+  std::printf("  sphere-steps per second  %.3f million\n",
+              n_spheres * static_cast<double>(steps) / wall_s / 1e6);
+  std::printf("  wall time                %.3f s\n", wall_s);
+  std::printf("  mean contacts per sphere %.2f\n", contacts_sum / samples);
+  std::printf("  neighbour list builds    %d\n", static_cast<int>(world.neighbor_list_builds()));
+  std::printf("  top platen stress        %.3f kPa\n", world.wall(bed.platen).load.force.z() / area / 1e3);
+  std::printf("  peak memory              %.1f MB\n", peak_memory_mb());
+  std::printf("  threads                  %ld\n", threads);
+  return 0;
+}
+
+} // namespace calidem::cli

@@ -1,0 +1,153 @@
+// `calidem contact-curve PARAMS.json OVERLAPS.csv`: one sphere-sphere EEPA contact driven through
+// a prescribed overlap history, printed as CSV (overlap,force,plastic_overlap,branch). It shows
+// the hysteresis loop a parameter set produces before a calibration is spent on it. The column
+// names are a public contract.
+#include "calibration/cli/commands.hpp"
+#include "dem/contact/contact_geometry.hpp"
+#include "dem/contact/eepa.hpp"
+#include "dem/input_error.hpp"
+#include "dem/param_fields.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace calidem::cli {
+namespace {
+
+struct SphereRadii {
+  double radius_1 = 0; // m
+  double radius_2 = 0; // m
+};
+
+const std::array<dem::Field<SphereRadii>, 2>& radii_fields() {
+  static const std::array<dem::Field<SphereRadii>, 2> f{{
+      {"radius_1", "m", &SphereRadii::radius_1, 0, dem::unbounded, true, std::nullopt, "radius of sphere 1"},
+      {"radius_2", "m", &SphereRadii::radius_2, 0, dem::unbounded, true, std::nullopt, "radius of sphere 2"},
+  }};
+  return f;
+}
+
+template <class P, std::size_t N>
+bool has_field(const std::array<dem::Field<P>, N>& fields, std::string_view key) {
+  for (const auto& f : fields)
+    if (f.name == key) return true;
+  return false;
+}
+
+struct CurveInput {
+  dem::EepaParams eepa;
+  SphereRadii radii;
+};
+
+std::ifstream open_input(const std::string& file) {
+  // A directory opens as a stream on Linux and only fails on the first read, with a less clear message.
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw dem::InputError(file, "is a directory, expected a file");
+  std::ifstream in(file);
+  if (!in) throw dem::InputError(file, "cannot open file");
+  return in;
+}
+
+CurveInput read_params(const std::string& file) {
+  std::ifstream in = open_input(file);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw dem::InputError(file, std::string("invalid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");
+  // One object holds the keys of two descriptors. Split it so that each half is parsed and
+  // range-checked by its own descriptor, but reject unknown keys against both.
+  nlohmann::json eepa = nlohmann::json::object(), radii = nlohmann::json::object();
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (has_field(radii_fields(), it.key())) {
+      radii[it.key()] = it.value();
+    } else if (has_field(dem::EepaParams::fields(), it.key())) {
+      eepa[it.key()] = it.value();
+    } else {
+      std::string allowed;
+      for (const auto& f : dem::EepaParams::fields()) allowed += std::string(f.name) + ", ";
+      for (const auto& f : radii_fields()) allowed += std::string(f.name) + ", ";
+      allowed.resize(allowed.size() - 2);
+      throw dem::InputError(file + "." + it.key(), "unknown key (allowed: " + allowed + ")");
+    }
+  }
+  return {dem::parse_eepa_params(eepa, file), dem::parse_fields(radii, file, radii_fields())};
+}
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
+}
+
+std::vector<double> read_overlaps(const std::string& file) {
+  std::ifstream in = open_input(file);
+  std::string line;
+  std::size_t number = 1;
+  if (!std::getline(in, line))
+    throw dem::InputError(file + ":1", "empty file, expected the header line 'overlap'");
+  if (trim(line) != "overlap")
+    throw dem::InputError(file + ":1", "header must be 'overlap', got '" + std::string(trim(line)) + "'");
+  std::vector<double> overlaps;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::string where = file + ":" + std::to_string(number);
+    const std::string_view text = trim(line);
+    // from_chars rejects the leading '+' that other CSV writers may emit
+    const bool plus = text.starts_with('+');
+    const std::string_view digits = plus ? text.substr(1) : text;
+    double d = 0;
+    const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), d);
+    if (ec == std::errc::result_out_of_range)
+      throw dem::InputError(where, "overlap '" + std::string(text) + "' is out of the range of a double");
+    if (digits.empty() || ec != std::errc{} || end != digits.data() + digits.size() ||
+        (plus && digits.starts_with('-')))
+      throw dem::InputError(where, "expected one overlap in m, got '" + std::string(text) + "'");
+    if (!std::isfinite(d))
+      throw dem::InputError(where, "overlap must be finite, got '" + std::string(text) + "'");
+    overlaps.push_back(d);
+  }
+  if (in.bad()) throw dem::InputError(file, "read error");
+  return overlaps;
+}
+
+} // namespace
+
+int contact_curve(const Args& args) {
+  if (args.size() != 2)
+    throw dem::InputError("", "expected 2 arguments, PARAMS.json OVERLAPS.csv, got " +
+                                  std::to_string(args.size()));
+  const CurveInput input = read_params(args[0]);
+  const std::vector<double> overlaps = read_overlaps(args[1]); // all read first: no partial output
+  const dem::EepaNormal model(input.eepa);
+  const double r1 = input.radii.radius_1, r2 = input.radii.radius_2;
+  dem::ContactGeometry g{0, r1, r2, dem::effective(r1, r2), 1.0}; // kg: the EEPA force ignores mass
+  dem::EepaHistory history;
+  std::printf("overlap,force,plastic_overlap,branch\n");
+  for (const double d : overlaps) {
+    g.overlap = d;
+    const auto r = model.evaluate(g, history);
+    history = r.history;
+    const std::string_view branch = dem::to_string(r.branch);
+    std::printf("%.17g,%.17g,%.17g,%.*s\n", d, r.normal.force, model.plastic_overlap(history),
+                int(branch.size()), branch.data());
+  }
+  if (std::fflush(stdout) != 0 || std::ferror(stdout))
+    throw std::runtime_error("cannot write to standard output");
+  return 0;
+}
+
+} // namespace calidem::cli

@@ -1,0 +1,90 @@
+#pragma once
+// A contact law is a composition of sub-models in fixed slots: normal (with its damping),
+// tangential (Mindlin) and rolling (model A). The law is chosen once per run (a template
+// argument of the force loop), never by a virtual call per contact.
+#include "dem/contact/contact_geometry.hpp"
+#include "dem/contact/damping.hpp"
+#include "dem/contact/eepa.hpp"
+#include "dem/contact/hertz.hpp"
+#include "dem/contact/mindlin.hpp"
+#include "dem/contact/rolling.hpp"
+#include "dem/types.hpp"
+
+namespace dem {
+
+struct FrictionCoefficients {
+  double sliding = 0; // mu_s, 1
+  double rolling = 0; // mu_r, 1
+};
+
+template <class H> struct NormalStage {
+  NormalForce force;
+  H history;
+};
+
+inline NormalStage<HertzNormal::History> evaluate_normal(const HertzNormal& m, const ContactGeometry& g,
+                                                         double overlap_rate, const HertzNormal::History&) {
+  return {m.evaluate(g, overlap_rate), {}};
+}
+inline double peak_stiffness(const HertzNormal& m, const ContactGeometry& g) {
+  return 2 * m.effective_youngs_modulus * std::sqrt(g.effective_radius * g.overlap);
+}
+
+/// EEPA with the optional viscous damping slot (off by default: the hysteresis dissipates).
+struct EepaDampedNormal {
+  EepaNormal model;
+  RestitutionDamping damping;
+  using History = EepaHistory;
+};
+
+inline NormalStage<EepaHistory> evaluate_normal(const EepaDampedNormal& m, const ContactGeometry& g,
+                                                double overlap_rate, const EepaHistory& h) {
+  auto r = m.model.evaluate(g, h);
+  if (m.damping.active() && r.branch != EepaBranch::separated)
+    r.normal.force += m.damping.coefficient(r.normal.stiffness, g.effective_mass) * overlap_rate;
+  return {r.normal, r.history};
+}
+/// The stiffest branch (unloading, k2) sets the time step.
+inline double peak_stiffness(const EepaDampedNormal& m, const ContactGeometry& g) {
+  const auto& p = m.model.params();
+  return p.n * p.k2 * std::pow(g.overlap, p.n - 1);
+}
+
+template <class Normal> struct ContactLaw {
+  Normal normal;
+  MindlinTangential tangential;
+
+  struct History {
+    typename Normal::History normal{};
+    MindlinTangential::History tangential{};
+  };
+  struct Result {
+    Vec3 force;          // N, on body 1
+    Vec3 rolling_torque; // N m, on body 1 (body 2 gets the opposite)
+    History history;
+  };
+
+  /// n: unit normal from body 1 to body 2. relative_velocity: v1 - v2 at the contact point.
+  /// relative_omega: omega1 - omega2. dt: time step (s), for the incremental spring.
+  Result evaluate(const ContactGeometry& g, const Vec3& n, const Vec3& relative_velocity,
+                  const Vec3& relative_omega, const FrictionCoefficients& mu, double dt,
+                  const History& h) const {
+    const double approach_speed = relative_velocity.dot(n); // = d(overlap)/dt
+    const auto ns = evaluate_normal(normal, g, approach_speed, h.normal);
+    const Vec3 vt = relative_velocity - approach_speed * n;
+    const auto ts = tangential.evaluate(g, ns.force, n, vt, mu.sliding, dt, h.tangential);
+    const Vec3 torque =
+        RollingModelA::torque(mu.rolling, g.effective_radius, ns.force.load(), relative_omega);
+    return {-ns.force.force * n + ts.force, torque, {ns.history, ts.history}};
+  }
+
+  /// Largest normal or tangential stiffness (N/m) at this geometry, for the time-step check.
+  double max_stiffness(const ContactGeometry& g) const {
+    return std::max(peak_stiffness(normal, g), tangential.stiffness(g));
+  }
+};
+
+using HertzMindlinLaw = ContactLaw<HertzNormal>;
+using EepaLaw = ContactLaw<EepaDampedNormal>;
+
+} // namespace dem

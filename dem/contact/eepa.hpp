@@ -1,0 +1,152 @@
+#pragma once
+// EEPA normal contact (Edinburgh Elasto-Plastic Adhesive model, Thakur et al. 2014): virgin
+// loading on k1, unloading and reloading on k2 about a plastic overlap, and an adhesive branch
+// down to a pull-off force set by the surface energy.
+//
+// It runs for every contact every step, so whatever depends only on the parameters is
+// precomputed in the constructor, and whatever depends only on the maximum overlap (dp^n, kadh)
+// is cached in the contact's history and recomputed only while that maximum grows.
+#include "dem/contact/contact_geometry.hpp"
+#include "dem/param_fields.hpp"
+#include "dem/types.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+namespace dem {
+
+struct EepaParams {
+  double k1 = 0;             // N/m^n, virgin loading stiffness
+  double k2 = 0;             // N/m^n, unloading/reloading stiffness, >= k1
+  double f0 = 0;             // N, constant pull-off force, <= 0 (attractive)
+  double n = 1.5;            // 1, stiffness exponent
+  double x = 1.5;            // 1, adhesive branch exponent
+  double surface_energy = 0; // J/m^2
+
+  static const std::array<Field<EepaParams>, 6>& fields();
+  /// Every field's range, then the cross-field rule k2 >= k1 (reported at path + ".k2").
+  void validate(const std::string& path) const;
+};
+
+/// Reads EepaParams from a JSON object (unknown keys, missing k1/k2 and bad ranges are errors).
+EepaParams parse_eepa_params(const nlohmann::json& j, const std::string& path);
+
+enum class EepaBranch : std::uint8_t { loading, unloading, adhesive, separated };
+
+std::string_view to_string(EepaBranch b);
+
+/// Per-contact state. Only max_overlap is history proper; the other two are functions of it (and
+/// of the contact's radii, which are fixed for a contact), cached because they cost a pow and a
+/// sqrt and change only while the overlap exceeds its previous maximum.
+struct EepaHistory {
+  double max_overlap = 0;           // m, dmax
+  double plastic_overlap_pow_n = 0; // m^n, dp^n = lambda_p dmax^n
+  double kadh = 0;                  // N/m^x, adhesive branch coefficient, 0 without adhesion
+};
+
+/// Radius of the circle in which the surfaces of two spheres (radius_2 = wall_radius: a sphere
+/// and a plane) intersect when they overlap by `plastic_overlap`.
+inline double plastic_contact_radius(double plastic_overlap, double radius_1, double radius_2) {
+  const double dp = plastic_overlap;
+  if (radius_2 == wall_radius) return std::sqrt(std::max(0.0, dp * (2 * radius_1 - dp)));
+  // a = sqrt(4 dd^2 r1^2 - (dd^2 - r2^2 + r1^2)^2) / (2 dd) with dd = r1 + r2 - dp, its difference
+  // of squares factored (Heron's formula): unfactored, it cancels catastrophically for dp << r,
+  // the usual case. The clamp only matters for the non-physical dp > 2 r.
+  const double dd = radius_1 + radius_2 - dp;
+  const double a2 = dp * (2 * radius_1 - dp) * (2 * radius_2 - dp) * (2 * (radius_1 + radius_2) - dp);
+  return std::sqrt(std::max(0.0, a2)) / (2 * dd);
+}
+
+class EepaNormal {
+public:
+  /// Validates `p` (throws InputError) and precomputes its derived constants.
+  explicit EepaNormal(const EepaParams& p);
+
+  struct Result {
+    NormalForce normal;
+    EepaHistory history; // to store for the contact's next step
+    EepaBranch branch;
+  };
+
+  /// Force at overlap g.overlap given the contact's history; pure, so that a step can be
+  /// evaluated (and retried) without side effects.
+  ///
+  /// normal.adhesive is f0 - kadh d^x on every branch, so that load() = force - adhesive is
+  /// continuous across branch switches and >= 0 while in contact. normal.stiffness is n k2 d^(n-1)
+  /// on the adhesive branch, not the branch's own tangent: it feeds damping and time-step
+  /// estimates, which need the stiffest physically relevant value.
+  Result evaluate(const ContactGeometry& g, const EepaHistory& h) const {
+    const double d = g.overlap;
+    if (!(d > 0)) return {{0, 0, 0}, EepaHistory{}, EepaBranch::separated}; // the next contact starts virgin
+    const double d_pow_n_1 = pow_n_minus_1(d);
+    const double d_pow_n = d_pow_n_1 * d;
+    const EepaHistory next = d > h.max_overlap ? grown_history(d, d_pow_n, g) : h;
+    const double d_pow_x = next.kadh > 0 ? pow_x(d) : 0;
+
+    const double virgin = p_.k1 * d_pow_n;                                   // (a) - f0
+    const double unloading = p_.k2 * (d_pow_n - next.plastic_overlap_pow_n); // (b) - f0
+    const double adhesive = -next.kadh * d_pow_x;                            // (c) - f0
+    const double attractive = p_.f0 + adhesive;
+    // At d == dmax, (a) holds with equality only up to roundoff, hence the test on the overlap.
+    if (d >= next.max_overlap || unloading >= virgin)
+      return {{p_.f0 + virgin, attractive, n_k1_ * d_pow_n_1}, next, EepaBranch::loading};
+    if (unloading > adhesive)
+      return {{p_.f0 + unloading, attractive, n_k2_ * d_pow_n_1}, next, EepaBranch::unloading};
+    return {{p_.f0 + adhesive, attractive, n_k2_ * d_pow_n_1}, next, EepaBranch::adhesive};
+  }
+
+  /// dp = lambda_p^(1/n) dmax.
+  double plastic_overlap(const EepaHistory& h) const { return lambda_p_root_n_ * h.max_overlap; }
+
+  /// fmin = f0 - min(1.5 pi surface_energy a, 0.5 k2 dp^n): the most attractive force on the
+  /// unloading path of a contact with history h (the cap included).
+  double pull_off_force(const EepaHistory& h, const ContactGeometry& g) const {
+    return p_.f0 - adhesive_drop(h, g);
+  }
+
+  const EepaParams& params() const { return p_; }
+
+private:
+  double pow_n_minus_1(double d) const { return n_is_1_5_ ? std::sqrt(d) : std::pow(d, n_minus_1_); }
+  double pow_x(double d) const { return x_is_1_5_ ? d * std::sqrt(d) : std::pow(d, p_.x); }
+  // d^x from d^n: no root needed, and no pow at all when x == n (the default).
+  double pow_x_from_pow_n(double v) const { return x_is_n_ ? v : std::pow(v, x_over_n_); }
+
+  /// f0 - fmin, capped at 0.5 k2 dp^n so that lightly loaded contacts keep dmin > 0.
+  double adhesive_drop(const EepaHistory& h, const ContactGeometry& g) const {
+    if (pull_off_per_radius_ == 0) return 0; // saves the sqrt when there is no adhesion
+    const double a = plastic_contact_radius(plastic_overlap(h), g.radius_1, g.radius_2);
+    return std::min(pull_off_per_radius_ * a, 0.5 * p_.k2 * h.plastic_overlap_pow_n);
+  }
+
+  /// The history after the overlap has reached a new maximum dmax (with dmax^n already known).
+  EepaHistory grown_history(double dmax, double dmax_pow_n, const ContactGeometry& g) const {
+    EepaHistory h{dmax, lambda_p_ * dmax_pow_n, 0};
+    const double drop = adhesive_drop(h, g);
+    if (drop > 0) {                                                     // then dp > 0
+      const double dmin_pow_n = h.plastic_overlap_pow_n - drop / p_.k2; // where (b) reaches fmin
+      h.kadh = drop / pow_x_from_pow_n(dmin_pow_n);                     // so that (c) does too
+    }
+    return h;
+  }
+
+  EepaParams p_;
+  double lambda_p_;            // 1 - k1/k2
+  double lambda_p_root_n_;     // lambda_p^(1/n)
+  double x_over_n_;            // x/n
+  double n_minus_1_;           // n - 1
+  double n_k1_;                // n k1
+  double n_k2_;                // n k2
+  double pull_off_per_radius_; // 1.5 pi surface_energy
+  bool n_is_1_5_;
+  bool x_is_1_5_;
+  bool x_is_n_;
+};
+
+} // namespace dem

@@ -1,0 +1,215 @@
+#pragma once
+// The force loop for one contact law. Pair forces are computed into per-pair slots in
+// parallel and then summed per sphere in a fixed order (its row, then its column, then its
+// walls), so results are bitwise identical for any number of threads.
+#include "dem/contact/contact_law.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/particles.hpp"
+#include "dem/wall.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace dem {
+
+/// Contact statistics of the last force evaluation.
+struct ContactStats {
+  std::size_t sphere_contacts = 0; // sphere-sphere pairs in contact
+  std::size_t wall_contacts = 0;   // sphere-wall contacts
+  double max_relative_overlap = 0; // max over contacts of overlap / smaller radius
+};
+
+/// The law-independent face of the engine: one virtual call per step, never per contact.
+class ContactEngineBase {
+public:
+  virtual ~ContactEngineBase() = default;
+  /// Carries the history of pairs present in both lists over to the new list.
+  virtual void remap_pairs(const NeighborList& before, const NeighborList& now,
+                           std::int64_t parallel_threshold) = 0;
+  virtual void resize(std::size_t spheres, std::size_t walls) = 0;
+  /// Computes all contact forces into spheres.force / spheres.torque and the wall loads.
+  /// Loops over at most parallel_threshold items run on one thread.
+  virtual ContactStats compute(const NeighborList& list, Spheres& s, std::vector<Wall>& walls, double dt,
+                               std::int64_t parallel_threshold) = 0;
+  virtual double max_stiffness(const ContactGeometry& g) const = 0;
+};
+
+template <class Law> class ContactEngine final : public ContactEngineBase {
+public:
+  using History = typename Law::History;
+
+  ContactEngine(Law law, FrictionCoefficients particle_friction)
+      : law_(std::move(law)), friction_(particle_friction) {}
+
+  void remap_pairs(const NeighborList& before, const NeighborList& now,
+                   std::int64_t parallel_threshold) override {
+    const auto from = match_pairs(before, now, parallel_threshold);
+    std::vector<History> history(now.pair_count());
+    std::vector<std::uint8_t> touching(now.pair_count(), 0);
+    for (std::size_t p = 0; p < from.size(); ++p)
+      if (from[p] >= 0 && static_cast<std::size_t>(from[p]) < pair_history_.size()) {
+        history[p] = pair_history_[static_cast<std::size_t>(from[p])];
+        touching[p] = pair_touching_[static_cast<std::size_t>(from[p])];
+      }
+    pair_history_ = std::move(history);
+    pair_touching_ = std::move(touching);
+    pair_force_.assign(now.pair_count(), Vec3::Zero());
+    pair_torque_1_.assign(now.pair_count(), Vec3::Zero());
+    pair_torque_2_.assign(now.pair_count(), Vec3::Zero());
+  }
+
+  void resize(std::size_t spheres, std::size_t walls) override {
+    wall_history_.resize(walls);
+    wall_touching_.resize(walls);
+    wall_force_.resize(walls);
+    for (std::size_t w = 0; w < walls; ++w) {
+      wall_history_[w].resize(spheres);
+      wall_touching_[w].resize(spheres, 0);
+      wall_force_[w].resize(spheres, Vec3::Zero());
+    }
+  }
+
+  double max_stiffness(const ContactGeometry& g) const override { return law_.max_stiffness(g); }
+
+  ContactStats compute(const NeighborList& list, Spheres& s, std::vector<Wall>& walls, double dt,
+                       std::int64_t parallel_threshold) override {
+    const auto n = static_cast<std::int64_t>(s.size());
+    std::size_t pair_contacts = 0, wall_contacts = 0;
+    double max_rel = 0;
+
+    // 1. Pair forces into slots.
+#pragma omp parallel for if (n > parallel_threshold) schedule(dynamic, 256) reduction(+ : pair_contacts) reduction(max : max_rel)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<Index>(ii);
+      for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p) {
+        const Index j = list.partner[p];
+        const Vec3 d = s.position[j] - s.position[i];
+        const double reach = s.radius[i] + s.radius[j];
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= reach * reach) {
+          if (pair_touching_[p]) { // separated: the contact and its history end
+            pair_touching_[p] = 0;
+            pair_history_[p] = History{};
+            pair_force_[p].setZero();
+            pair_torque_1_[p].setZero();
+            pair_torque_2_[p].setZero();
+          }
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        const Vec3 normal = d / dist;
+        const ContactGeometry g{reach - dist, s.radius[i], s.radius[j], effective(s.radius[i], s.radius[j]),
+                                effective(s.body_mass[i], s.body_mass[j])};
+        const Vec3 arm_1 = (s.radius[i] - 0.5 * g.overlap) * normal; // sphere centre -> contact point
+        const Vec3 arm_2 = arm_1 - d;
+        const Vec3 v_rel =
+            (s.velocity[i] + s.omega[i].cross(arm_1)) - (s.velocity[j] + s.omega[j].cross(arm_2));
+        const auto r =
+            law_.evaluate(g, normal, v_rel, s.omega[i] - s.omega[j], friction_, dt, pair_history_[p]);
+        pair_history_[p] = r.history;
+        pair_touching_[p] = 1;
+        pair_force_[p] = r.force;
+        pair_torque_1_[p] = arm_1.cross(r.force) + r.rolling_torque;
+        pair_torque_2_[p] = arm_2.cross(-r.force) - r.rolling_torque;
+        ++pair_contacts;
+        max_rel = std::max(max_rel, g.overlap / std::min(s.radius[i], s.radius[j]));
+      }
+    }
+
+    // 2. Wall forces into per-sphere slots, and 3. the per-sphere sums in fixed order.
+    const std::size_t nw = walls.size();
+#pragma omp parallel for if (n > parallel_threshold) schedule(static) reduction(+ : wall_contacts) reduction(max : max_rel)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<Index>(ii);
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p) {
+        f += pair_force_[p];
+        t += pair_torque_1_[p];
+      }
+      for (Index k = list.col_start[i]; k < list.col_start[i + 1]; ++k) {
+        const Index p = list.col_pair[k];
+        f -= pair_force_[p];
+        t += pair_torque_2_[p];
+      }
+      for (std::size_t w = 0; w < nw; ++w) {
+        const Wall& wall = walls[w];
+        const WallTouch c =
+            wall.active
+                ? std::visit([&](const auto& shape) { return touch(shape, s.position[i], s.radius[i]); },
+                             wall.shape)
+                : WallTouch{-1, Vec3::Zero()};
+        if (c.overlap <= 0) {
+          if (wall_touching_[w][i]) {
+            wall_touching_[w][i] = 0;
+            wall_history_[w][i] = History{};
+            wall_force_[w][i].setZero();
+          }
+          continue;
+        }
+        const ContactGeometry g{c.overlap, s.radius[i], wall_radius, s.radius[i], s.body_mass[i]};
+        const Vec3 arm = (s.radius[i] - 0.5 * c.overlap) * c.normal;
+        const Vec3 v_rel = s.velocity[i] + s.omega[i].cross(arm) - wall.velocity;
+        const auto r = law_.evaluate(g, c.normal, v_rel, s.omega[i], wall.friction, dt, wall_history_[w][i]);
+        wall_history_[w][i] = r.history;
+        wall_touching_[w][i] = 1;
+        wall_force_[w][i] = r.force;
+        f += r.force;
+        t += arm.cross(r.force) + r.rolling_torque;
+        ++wall_contacts;
+        max_rel = std::max(max_rel, c.overlap / s.radius[i]);
+      }
+      s.force[i] = f;
+      s.torque[i] = t;
+    }
+
+    // 4. Wall loads: block partial sums of a fixed block size, added in block order.
+    for (std::size_t w = 0; w < nw; ++w) reduce_wall_load(walls[w], w, s, parallel_threshold);
+    return {pair_contacts, wall_contacts, max_rel};
+  }
+
+private:
+  void reduce_wall_load(Wall& wall, std::size_t w, const Spheres& s, std::int64_t parallel_threshold) {
+    constexpr std::size_t block = 2048;
+    const std::size_t n = s.size(), blocks = (n + block - 1) / block;
+    std::vector<WallLoad> partial(blocks);
+    const auto nb = static_cast<std::int64_t>(blocks);
+#pragma omp parallel for if (static_cast <std::int64_t>(n) > parallel_threshold) schedule(static)
+    for (std::int64_t b = 0; b < nb; ++b) {
+      WallLoad l;
+      const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * block);
+      for (std::size_t i = static_cast<std::size_t>(b) * block; i < end; ++i) {
+        if (!wall_touching_[w][i]) continue;
+        const Vec3 f = -wall_force_[w][i]; // the particle pushes the wall
+        l.force += f;
+        ++l.contacts;
+        if (const auto* c = std::get_if<CylinderWall>(&wall.shape);
+            c && s.position[i].z() >= wall.band_z_min && s.position[i].z() <= wall.band_z_max) {
+          const double dx = s.position[i].x() - c->centre_x, dy = s.position[i].y() - c->centre_y;
+          const double rho = std::sqrt(dx * dx + dy * dy);
+          if (rho > 0) l.band_radial_force += (f.x() * dx + f.y() * dy) / rho;
+        }
+      }
+      partial[static_cast<std::size_t>(b)] = l;
+    }
+    WallLoad total;
+    for (const auto& l : partial) {
+      total.force += l.force;
+      total.contacts += l.contacts;
+      total.band_radial_force += l.band_radial_force;
+    }
+    wall.load = total;
+  }
+
+  Law law_;
+  FrictionCoefficients friction_;
+  std::vector<History> pair_history_;
+  std::vector<std::uint8_t> pair_touching_;
+  std::vector<Vec3> pair_force_, pair_torque_1_, pair_torque_2_;
+  std::vector<std::vector<History>> wall_history_; // [wall][sphere]
+  std::vector<std::vector<std::uint8_t>> wall_touching_;
+  std::vector<std::vector<Vec3>> wall_force_;
+};
+
+} // namespace dem

@@ -1,0 +1,104 @@
+#pragma once
+// Walls are few and explicit: infinite planes and the inside of finite vertical cylinders.
+// Each moves with a prescribed velocity, has its own friction, can be switched off during a
+// run, and accumulates the force the particles exert on it (how lab protocols read stress).
+#include "dem/contact/contact_law.hpp"
+#include "dem/types.hpp"
+
+#include <string>
+#include <variant>
+
+namespace dem {
+
+struct PlaneWall {
+  Vec3 point;  // m, a point on the plane
+  Vec3 normal; // unit, pointing into the particle side
+};
+
+/// The inside of a vertical (z-axis) cylinder between z_min and z_max.
+struct CylinderWall {
+  double centre_x, centre_y; // m, axis position
+  double radius;             // m, internal radius
+  double z_min, z_max;       // m, extent (moves with the wall's velocity)
+};
+
+struct WallLoad {
+  Vec3 force = Vec3::Zero(); // N, exerted by the particles on the wall
+  int contacts = 0;
+  // Cylinder only: radial (outward) force on the band [band_z_min, band_z_max].
+  double band_radial_force = 0; // N
+};
+
+struct Wall {
+  std::string name;
+  std::variant<PlaneWall, CylinderWall> shape;
+  Vec3 velocity = Vec3::Zero(); // m/s, prescribed translation
+  FrictionCoefficients friction;
+  bool active = true;
+  // Height band over which a cylinder reports its lateral pressure (m, world z).
+  double band_z_min = -1e300, band_z_max = 1e300;
+  WallLoad load; // of the last force evaluation
+
+  void translate(const Vec3& d) {
+    std::visit(
+        [&](auto& s) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(s)>, PlaneWall>) {
+            s.point += d;
+          } else {
+            s.centre_x += d.x();
+            s.centre_y += d.y();
+            s.z_min += d.z();
+            s.z_max += d.z();
+          }
+        },
+        shape);
+  }
+
+  /// Mean radial pressure (Pa) on the cylinder band, from the last force evaluation.
+  double band_pressure() const {
+    const auto* c = std::get_if<CylinderWall>(&shape);
+    if (!c) return 0;
+    const double lo = std::max(band_z_min, c->z_min), hi = std::min(band_z_max, c->z_max);
+    return hi > lo ? load.band_radial_force / (2 * pi * c->radius * (hi - lo)) : 0;
+  }
+};
+
+inline Wall plane_wall(std::string name, const Vec3& point, const Vec3& normal, FrictionCoefficients friction,
+                       const Vec3& velocity = Vec3::Zero()) {
+  Wall w;
+  w.name = std::move(name);
+  w.shape = PlaneWall{point, normal.normalized()};
+  w.friction = friction;
+  w.velocity = velocity;
+  return w;
+}
+
+inline Wall cylinder_wall(std::string name, const CylinderWall& c, FrictionCoefficients friction,
+                          const Vec3& velocity = Vec3::Zero()) {
+  Wall w;
+  w.name = std::move(name);
+  w.shape = c;
+  w.friction = friction;
+  w.velocity = velocity;
+  return w;
+}
+
+/// Where a sphere touches a wall: overlap (m) and unit normal from the sphere to the wall.
+struct WallTouch {
+  double overlap;
+  Vec3 normal;
+};
+
+inline WallTouch touch(const PlaneWall& w, const Vec3& x, double r) {
+  return {r - (x - w.point).dot(w.normal), -w.normal};
+}
+
+inline WallTouch touch(const CylinderWall& w, const Vec3& x, double r) {
+  if (x.z() < w.z_min || x.z() > w.z_max) return {-1, Vec3::Zero()};
+  const double dx = x.x() - w.centre_x, dy = x.y() - w.centre_y;
+  const double rho = std::sqrt(dx * dx + dy * dy);
+  if (rho == 0) return {r - w.radius, Vec3::UnitX()};
+  return {r - (w.radius - rho), Vec3(dx / rho, dy / rho, 0)};
+}
+
+} // namespace dem

@@ -1,0 +1,253 @@
+#include "dem/world.hpp"
+
+#include "dem/input_error.hpp"
+#include "dem/rigid_rotation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dem {
+
+namespace {
+
+std::string seconds(double t) {
+  std::ostringstream s;
+  s.precision(4);
+  s << t << " s";
+  return s.str();
+}
+
+} // namespace
+
+World::World(ContactModel model, WorldSettings settings) : settings_(settings) {
+  if (!(settings_.time_step > 0) || !std::isfinite(settings_.time_step))
+    throw InputError("time_step", "must be a positive number of seconds");
+  if (!(settings_.skin >= 0)) throw InputError("skin", "must be >= 0 m");
+  engine_ = std::visit(
+      [&](auto& law) -> std::unique_ptr<ContactEngineBase> {
+        using Law = std::decay_t<decltype(law)>;
+        return std::make_unique<ContactEngine<Law>>(law, model.particle_friction);
+      },
+      model.law);
+  bodies_.first_sphere.push_back(0);
+}
+
+Index World::add_template(BodyTemplate t) {
+  templates_.push_back(std::move(t));
+  ready_ = false;
+  return static_cast<Index>(templates_.size() - 1);
+}
+
+Index World::add_body(Index template_id, const Vec3& position, const Quat& orientation, const Vec3& velocity,
+                      const Vec3& angular_velocity) {
+  if (template_id >= templates_.size()) throw InputError("body.template", "no such body template");
+  const BodyTemplate& t = templates_[template_id];
+  const auto b = static_cast<Index>(bodies_.size());
+  const Quat q = orientation.normalized();
+  bodies_.position.push_back(position);
+  bodies_.orientation.push_back(q);
+  bodies_.velocity.push_back(velocity);
+  // L = R I R^T omega.
+  bodies_.angular_momentum.push_back(q *
+                                     (t.principal_inertia.cwiseProduct(q.conjugate() * angular_velocity)));
+  bodies_.mass.push_back(t.mass);
+  bodies_.principal_inertia.push_back(t.principal_inertia);
+  bodies_.template_id.push_back(template_id);
+  bodies_.angular_velocity.push_back(angular_velocity);
+  bodies_.force.push_back(Vec3::Zero());
+  bodies_.torque.push_back(Vec3::Zero());
+  for (const auto& cs : t.spheres) {
+    spheres_.body.push_back(b);
+    spheres_.offset.push_back(cs.offset);
+    spheres_.radius.push_back(cs.radius);
+    spheres_.body_mass.push_back(t.mass);
+    spheres_.position.push_back(Vec3::Zero());
+    spheres_.velocity.push_back(Vec3::Zero());
+    spheres_.omega.push_back(Vec3::Zero());
+    spheres_.force.push_back(Vec3::Zero());
+    spheres_.torque.push_back(Vec3::Zero());
+  }
+  bodies_.first_sphere.push_back(static_cast<Index>(spheres_.size()));
+  update_spheres(b);
+  ready_ = false;
+  return b;
+}
+
+void World::set_time_step(double dt) {
+  if (!(dt > 0) || !std::isfinite(dt)) throw InputError("time_step", "must be a positive number of seconds");
+  settings_.time_step = dt;
+  ready_ = false;
+}
+
+std::size_t World::add_wall(Wall w) {
+  walls_.push_back(std::move(w));
+  ready_ = false;
+  return walls_.size() - 1;
+}
+
+void World::update_spheres(std::size_t b) {
+  const Vec3& x = bodies_.position[b];
+  const Vec3& v = bodies_.velocity[b];
+  const Vec3& w = bodies_.angular_velocity[b];
+  const Quat& q = bodies_.orientation[b];
+  for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
+    const Vec3 arm = q * spheres_.offset[s];
+    spheres_.position[s] = x + arm;
+    spheres_.velocity[s] = v + w.cross(arm);
+    spheres_.omega[s] = w;
+  }
+}
+
+TimeStepCheck World::check_time_step(double relative_overlap) const {
+  double r_min = std::numeric_limits<double>::infinity(), m_min = r_min;
+  for (const auto& t : templates_) {
+    m_min = std::min(m_min, t.mass);
+    for (const auto& s : t.spheres) r_min = std::min(r_min, s.radius);
+  }
+  if (templates_.empty()) return {0, 0, 0, 0, 0};
+  const double overlap = relative_overlap * r_min;
+  const double m_pair = 0.5 * m_min;
+  const ContactGeometry pair{overlap, r_min, r_min, 0.5 * r_min, m_pair};
+  const ContactGeometry with_wall{overlap, r_min, wall_radius, r_min, m_min};
+  // Take the softer-mass, stiffer-spring combination of the two (the smaller sqrt(m/k)).
+  const double k_pair = engine_->max_stiffness(pair), k_wall = engine_->max_stiffness(with_wall);
+  const bool pair_worse = m_pair / k_pair < m_min / k_wall;
+  const double k = pair_worse ? k_pair : k_wall, m = pair_worse ? m_pair : m_min;
+  const double critical = std::sqrt(m / k);
+  return {critical, settings_.safe_fraction * critical, k, m, overlap};
+}
+
+void World::guard_time_step(double relative_overlap) const {
+  const TimeStepCheck c = check_time_step(relative_overlap);
+  if (c.critical == 0 || settings_.time_step <= c.allowed) return;
+  std::ostringstream s;
+  s.precision(3);
+  s << "time step " << settings_.time_step << " s is above the safe limit " << c.allowed
+    << " s (= " << settings_.safe_fraction << " sqrt(m*/k) with m* = " << c.effective_mass
+    << " kg, k = " << c.stiffness << " N/m at an overlap of " << c.overlap << " m, t = " << seconds(time_)
+    << "). Reduce time_step to at most " << c.allowed
+    << " s, or use softer contacts (smaller k2 / Young's modulus) or heavier particles.";
+  throw InputError("time_step", s.str());
+}
+
+void World::prepare() {
+  engine_->resize(spheres_.size(), walls_.size());
+  guard_time_step(settings_.reference_overlap);
+  rebuild();
+  // A zero step: forces of the current state without advancing the incremental springs, so
+  // that re-preparing (after adding a wall, say) does not count a displacement twice.
+  compute_forces(0.0);
+  ready_ = true;
+}
+
+void World::rebuild() {
+  // Failures surface here, once per rebuild rather than every step.
+  for (std::size_t b = 0; b < bodies_.size(); ++b) {
+    const Vec3& x = bodies_.position[b];
+    if (!x.allFinite() || !bodies_.velocity[b].allFinite()) {
+      std::ostringstream s;
+      s << "body " << b << " has a non-finite position or velocity at t = " << seconds(time_)
+        << ": the integration has blown up (time step too large for the contact stiffness, or overlapping "
+           "initial positions)";
+      throw std::runtime_error(s.str());
+    }
+    if ((x.array() < settings_.domain_min.array()).any() ||
+        (x.array() > settings_.domain_max.array()).any()) {
+      std::ostringstream s;
+      s << "body " << b << " left the domain at t = " << seconds(time_) << " (position " << x.transpose()
+        << " m): a wall is missing or was removed, or the particle was ejected by an excessive overlap";
+      throw std::runtime_error(s.str());
+    }
+  }
+  double skin = settings_.skin;
+  if (skin == 0 && !spheres_.radius.empty())
+    skin = 0.2 * *std::min_element(spheres_.radius.begin(), spheres_.radius.end());
+  NeighborList next;
+  next.build(spheres_.position, spheres_.radius, spheres_.body, skin, settings_.parallel_threshold);
+  engine_->remap_pairs(list_, next, settings_.parallel_threshold);
+  list_ = std::move(next);
+  ++list_builds_;
+  // Overlaps beyond the reference mean the contacts are stiffer than the start-up check assumed.
+  if (stats_.max_relative_overlap > settings_.reference_overlap) guard_time_step(stats_.max_relative_overlap);
+}
+
+void World::compute_forces(double dt) {
+  const std::int64_t parallel_threshold = settings_.parallel_threshold;
+  stats_ = engine_->compute(list_, spheres_, walls_, dt, parallel_threshold);
+  const auto nb = static_cast<std::int64_t>(bodies_.size());
+#pragma omp parallel for if (nb > parallel_threshold) schedule(static)
+  for (std::int64_t bi = 0; bi < nb; ++bi) {
+    const auto b = static_cast<std::size_t>(bi);
+    Vec3 f = bodies_.mass[b] * settings_.gravity, t = Vec3::Zero();
+    const Vec3& x = bodies_.position[b];
+    for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
+      f += spheres_.force[s];
+      t += spheres_.torque[s] + (spheres_.position[s] - x).cross(spheres_.force[s]);
+    }
+    bodies_.force[b] = f;
+    bodies_.torque[b] = t;
+  }
+}
+
+void World::step() {
+  if (!ready_) prepare();
+  const std::int64_t parallel_threshold = settings_.parallel_threshold;
+  const double dt = settings_.time_step, half = 0.5 * dt;
+  const auto nb = static_cast<std::int64_t>(bodies_.size());
+#pragma omp parallel for if (nb > parallel_threshold) schedule(static)
+  for (std::int64_t bi = 0; bi < nb; ++bi) {
+    const auto b = static_cast<std::size_t>(bi);
+    bodies_.velocity[b] += (half / bodies_.mass[b]) * bodies_.force[b];
+    bodies_.angular_momentum[b] += half * bodies_.torque[b];
+    bodies_.position[b] += dt * bodies_.velocity[b];
+    bodies_.orientation[b] =
+        rotate_free(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b], dt);
+    bodies_.angular_velocity[b] =
+        angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
+    update_spheres(b);
+  }
+  for (auto& w : walls_)
+    if (w.active) w.translate(dt * w.velocity);
+  time_ += dt;
+  ++steps_;
+
+  if (list_.needs_rebuild(spheres_.position, parallel_threshold)) rebuild();
+  compute_forces(dt);
+
+#pragma omp parallel for if (nb > parallel_threshold) schedule(static)
+  for (std::int64_t bi = 0; bi < nb; ++bi) {
+    const auto b = static_cast<std::size_t>(bi);
+    bodies_.velocity[b] += (half / bodies_.mass[b]) * bodies_.force[b];
+    bodies_.angular_momentum[b] += half * bodies_.torque[b];
+    bodies_.angular_velocity[b] =
+        angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
+  }
+}
+
+void World::run(std::uint64_t steps) {
+  for (std::uint64_t i = 0; i < steps; ++i) step();
+}
+
+double World::translational_kinetic_energy() const {
+  double e = 0;
+  for (std::size_t b = 0; b < bodies_.size(); ++b)
+    e += 0.5 * bodies_.mass[b] * bodies_.velocity[b].squaredNorm();
+  return e;
+}
+
+double World::rotational_kinetic_energy() const {
+  double e = 0;
+  for (std::size_t b = 0; b < bodies_.size(); ++b)
+    e += 0.5 * bodies_.angular_momentum[b].dot(bodies_.angular_velocity[b]);
+  return e;
+}
+
+double World::coordination_number() const {
+  return bodies_.size() == 0
+             ? 0
+             : 2.0 * static_cast<double>(stats_.sphere_contacts) / static_cast<double>(bodies_.size());
+}
+
+} // namespace dem

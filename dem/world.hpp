@@ -1,0 +1,107 @@
+#pragma once
+// The simulation: bodies, walls and one contact law, advanced by velocity Verlet. This is the
+// kernel's public face: build a World, step it, read its bodies and walls.
+#include "dem/clump.hpp"
+#include "dem/contact/contact_law.hpp"
+#include "dem/contact_engine.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/particles.hpp"
+#include "dem/wall.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <variant>
+#include <vector>
+
+namespace dem {
+
+/// The contact law of a run, chosen once; particle-wall friction is each wall's own.
+struct ContactModel {
+  std::variant<HertzMindlinLaw, EepaLaw> law;
+  FrictionCoefficients particle_friction;
+};
+
+struct WorldSettings {
+  double time_step = 0;             // s
+  Vec3 gravity = Vec3(0, 0, -9.81); // m/s^2
+  double skin = 0;                  // m, Verlet skin; 0 picks 0.2 * the smallest radius
+  // Time-step check: the step must not exceed `safe_fraction` * sqrt(m*/k), with m* the
+  // effective mass of two of the lightest bodies and k the largest contact stiffness at an
+  // overlap of `reference_overlap` * the smallest radius (or the largest overlap seen).
+  double safe_fraction = 0.3;
+  double reference_overlap = 0.1;
+  // Loops over fewer items run on one thread: waking a thread team costs more than such small
+  // work, and far more when the machine is oversubscribed. Results never depend on it.
+  std::int64_t parallel_threshold = 2048;
+  // Bodies whose centre leaves this box end the run with an error.
+  Vec3 domain_min = Vec3::Constant(-1e3), domain_max = Vec3::Constant(1e3); // m
+};
+
+struct TimeStepCheck {
+  double critical;       // s, sqrt(m*/k)
+  double allowed;        // s, safe_fraction * critical
+  double stiffness;      // N/m, k used
+  double effective_mass; // kg, m* used
+  double overlap;        // m, overlap at which k was evaluated
+};
+
+class World {
+public:
+  World(ContactModel model, WorldSettings settings);
+
+  Index add_template(BodyTemplate t);
+  Index add_body(Index template_id, const Vec3& position, const Quat& orientation = Quat::Identity(),
+                 const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero());
+  std::size_t add_wall(Wall w);
+
+  void step();
+  void run(std::uint64_t steps);
+
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  double time_step() const { return settings_.time_step; }
+  /// Changes the step between stages (checked against the safe limit at the next step).
+  void set_time_step(double dt);
+  const WorldSettings& settings() const { return settings_; }
+
+  const Bodies& bodies() const { return bodies_; }
+  const Spheres& spheres() const { return spheres_; }
+  const std::vector<BodyTemplate>& templates() const { return templates_; }
+  Wall& wall(std::size_t i) { return walls_.at(i); }
+  const Wall& wall(std::size_t i) const { return walls_.at(i); }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const NeighborList& neighbor_list() const { return list_; }
+  std::uint64_t neighbor_list_builds() const { return list_builds_; }
+  const ContactStats& contact_stats() const { return stats_; }
+
+  double translational_kinetic_energy() const; // J
+  double rotational_kinetic_energy() const;    // J
+  double kinetic_energy() const { return translational_kinetic_energy() + rotational_kinetic_energy(); }
+  /// Mean sphere-sphere contacts per body (each contact counted for both bodies).
+  double coordination_number() const;
+  /// The time-step check at an overlap of `relative_overlap` times the smallest radius.
+  TimeStepCheck check_time_step(double relative_overlap) const;
+
+private:
+  void prepare();
+  void rebuild();
+  void compute_forces(double dt);
+  void update_spheres(std::size_t body);
+  void guard_time_step(double relative_overlap) const;
+
+  WorldSettings settings_;
+  std::unique_ptr<ContactEngineBase> engine_;
+  std::vector<BodyTemplate> templates_;
+  Bodies bodies_;
+  Spheres spheres_;
+  std::vector<Wall> walls_;
+  NeighborList list_;
+  ContactStats stats_;
+  double time_ = 0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t list_builds_ = 0;
+  bool ready_ = false; // forces consistent with the current state
+};
+
+} // namespace dem
