@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -62,7 +63,7 @@ Moments sphere_moments(const ClumpSphere& s, const Vec3& o) {
 // revolution whose cross-section radius^2 at t is max_i (r_i^2 - (t - t_i)^2). Between the
 // sphere ends and the radical planes (where two profiles cross) one sphere's quadratic is the
 // maximum, so every integrand is a polynomial of degree <= 4 in t on each piece: volume f,
-// first moment f t, transverse second moment f^2 / 4, axial second moment f t^2. Three-point
+// first moment f t, transverse second moment f^2 / 4 (x^2 over the disc), axial f t^2. Three-point
 // Gauss-Legendre is exact up to degree 5, so the result is exact to roundoff.
 Moments coaxial_union(const std::vector<double>& t, const std::vector<double>& r, const Vec3& p,
                       const Vec3& e, const Vec3& o) {
@@ -97,7 +98,10 @@ Moments coaxial_union(const std::vector<double>& t, const std::vector<double>& r
     std::size_t arg = n;
     for (std::size_t i = 0; i < n; ++i) {
       const double f = r[i] * r[i] - (m - t[i]) * (m - t[i]);
-      if (f > best) best = f, arg = i;
+      if (f > best) {
+        best = f;
+        arg = i;
+      }
     }
     if (arg < n) pieces.push_back({a, b, t[arg], r[arg] * r[arg]});
   }

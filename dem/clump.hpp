@@ -31,7 +31,7 @@ inline constexpr int default_union_resolution = 512;
 /// exactly along z, by the midpoint rule on a grid of `resolution` cells across its larger x-y
 /// extent. The error falls as 1/resolution^2; at the default the relative errors of volume,
 /// centroid (relative to the clump size) and inertia are below 2e-5 (largest over 100 random
-/// clumps of 3 to 8 spheres: 1.7e-5), at a cost of a few ms per body type.
+/// clumps of 3 to 8 spheres: 1.7e-5), at a cost of milliseconds per body type (11 ms for 50).
 /// Throws InputError naming "spheres", "spheres[i].radius", "spheres[i].offset" or "resolution".
 MassProperties union_mass_properties(const std::vector<ClumpSphere>& spheres,
                                      int resolution = default_union_resolution);

@@ -25,6 +25,7 @@ struct ContactStats {
 class ContactEngineBase {
 public:
   virtual ~ContactEngineBase() = default;
+  virtual std::unique_ptr<ContactEngineBase> clone() const = 0;
   /// Carries the history of pairs present in both lists over to the new list.
   virtual void remap_pairs(const NeighborList& before, const NeighborList& now,
                            std::int64_t parallel_threshold) = 0;
@@ -72,6 +73,7 @@ public:
   }
 
   double max_stiffness(const ContactGeometry& g) const override { return law_.max_stiffness(g); }
+  std::unique_ptr<ContactEngineBase> clone() const override { return std::make_unique<ContactEngine>(*this); }
 
   ContactStats compute(const NeighborList& list, Spheres& s, std::vector<Wall>& walls, double dt,
                        std::int64_t parallel_threshold) override {

@@ -25,8 +25,8 @@ inline bool equal_moments(double a, double b) {
 }
 
 // sin and cos of x. Per-step rotation angles are small (|omega| dt << 1), where truncated Taylor
-// series are exact to roundoff (first omitted terms x^11/11! and x^12/12! < 1e-19 for |x| < 0.1)
-// and several times cheaper than the library calls.
+// series are exact to roundoff (first omitted terms x^11/11! and x^12/12! below 3e-19 for
+// |x| < 0.1) and cheaper than the library calls.
 inline void sin_cos(double x, double& s, double& c) {
   if (std::abs(x) < 0.1) {
     const double x2 = x * x;

@@ -34,6 +34,16 @@ World::World(ContactModel model, WorldSettings settings) : settings_(settings) {
   bodies_.first_sphere.push_back(0);
 }
 
+World::World(const World& o)
+    : settings_(o.settings_), engine_(o.engine_->clone()), templates_(o.templates_), bodies_(o.bodies_),
+      spheres_(o.spheres_), walls_(o.walls_), list_(o.list_), stats_(o.stats_), time_(o.time_),
+      steps_(o.steps_), list_builds_(o.list_builds_), ready_(o.ready_) {}
+
+World& World::operator=(const World& o) {
+  if (this != &o) *this = World(o);
+  return *this;
+}
+
 Index World::add_template(BodyTemplate t) {
   templates_.push_back(std::move(t));
   ready_ = false;

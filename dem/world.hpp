@@ -49,6 +49,12 @@ struct TimeStepCheck {
 class World {
 public:
   World(ContactModel model, WorldSettings settings);
+  // A copy is an independent branch of the simulation, contact history included.
+  World(const World& other);
+  World& operator=(const World& other);
+  World(World&&) noexcept = default;
+  World& operator=(World&&) noexcept = default;
+  ~World() = default;
 
   Index add_template(BodyTemplate t);
   Index add_body(Index template_id, const Vec3& position, const Quat& orientation = Quat::Identity(),

@@ -10,11 +10,13 @@
 #include "dem/settle.hpp"
 #include "dem/world.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <omp.h>
 #include <sys/resource.h>
+#include <vector>
 
 namespace calidem::cli {
 
@@ -117,27 +119,15 @@ Bed make_bed(const Workload& w) {
   return bed;
 }
 
-} // namespace
+struct TimedRun {
+  double wall_s;
+  double contacts_per_sphere;
+  double platen_stress; // Pa
+};
 
-int bench(const Args& args) {
-  const auto a = parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy"});
-  const std::string wl = a.get("workload", "A");
-  if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
-  const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
-  const long threads = a.integer("threads", omp_get_max_threads(), 1, 1024);
-  const Workload w{wl[0], static_cast<std::size_t>(a.integer("spheres", 20000, 2, 100000000)),
-                   a.number("surface-energy", 8.0)};
-  omp_set_num_threads(static_cast<int>(threads));
-
-  Bed bed = make_bed(w);
-  World& world = bed.world;
-  world.set_time_step(table2_time_step);
-  double top = 0;
-  for (std::size_t s = 0; s < world.spheres().size(); ++s)
-    top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
-  bed.platen = world.add_wall(plane_wall("top platen", Vec3(0, 0, top), -Vec3::UnitZ(),
-                                         {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
-
+/// Compresses a copy of the settled bed for `steps` steps and times it.
+TimedRun timed_compression(const Bed& settled, std::uint64_t steps) {
+  World world = settled.world; // an independent branch, contact history included
   const auto t0 = std::chrono::steady_clock::now();
   double contacts_sum = 0;
   int samples = 0;
@@ -152,19 +142,53 @@ int bench(const Args& args) {
     ++samples;
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double n_spheres = static_cast<double>(world.spheres().size());
-  const double area = pi * bed.mould_radius * bed.mould_radius;
+  const double area = pi * settled.mould_radius * settled.mould_radius;
+  return {wall_s, contacts_sum / samples, world.wall(settled.platen).load.force.z() / area};
+}
 
-  std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %ld threads\n", w.name,
-              world.bodies().size(), world.spheres().size(),
+} // namespace
+
+int bench(const Args& args) {
+  const auto a = parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat"});
+  const std::string wl = a.get("workload", "A");
+  if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
+  const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
+  const long threads = a.integer("threads", omp_get_max_threads(), 1, 1024);
+  const long repeat = a.integer("repeat", 1, 1, 100);
+  const Workload w{wl[0], static_cast<std::size_t>(a.integer("spheres", 20000, 2, 100000000)),
+                   a.number("surface-energy", 8.0)};
+  omp_set_num_threads(static_cast<int>(threads));
+
+  Bed bed = make_bed(w);
+  World& world = bed.world;
+  world.set_time_step(table2_time_step);
+  double top = 0;
+  for (std::size_t s = 0; s < world.spheres().size(); ++s)
+    top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
+  bed.platen = world.add_wall(plane_wall("top platen", Vec3(0, 0, top), -Vec3::UnitZ(),
+                                         {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
+
+  const double n_spheres = static_cast<double>(world.spheres().size());
+  std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %ld threads, %ld runs\n",
+              w.name, world.bodies().size(), world.spheres().size(),
               w.name == 'A' ? "Hertz-Mindlin" : "EEPA (Table 2)", static_cast<unsigned long long>(steps),
-              world.time_step(), threads);
+              table2_time_step, threads, repeat);
+  std::vector<TimedRun> runs;
+  for (long r = 0; r < repeat; ++r) {
+    runs.push_back(timed_compression(bed, steps));
+    std::printf("  run %ld: %.3f s, %.3f million sphere-steps/s\n", r + 1, runs.back().wall_s,
+                n_spheres * static_cast<double>(steps) / runs.back().wall_s / 1e6);
+    std::fflush(stdout);
+  }
+  std::sort(runs.begin(), runs.end(),
+            [](const TimedRun& x, const TimedRun& y) { return x.wall_s < y.wall_s; });
+  const TimedRun& median = runs[runs.size() / 2];
+  std::printf("median of %ld:\n", repeat);
   std::printf("  sphere-steps per second  %.3f million\n",
-              n_spheres * static_cast<double>(steps) / wall_s / 1e6);
-  std::printf("  wall time                %.3f s\n", wall_s);
-  std::printf("  mean contacts per sphere %.2f\n", contacts_sum / samples);
-  std::printf("  neighbour list builds    %d\n", static_cast<int>(world.neighbor_list_builds()));
-  std::printf("  top platen stress        %.3f kPa\n", world.wall(bed.platen).load.force.z() / area / 1e3);
+              n_spheres * static_cast<double>(steps) / median.wall_s / 1e6);
+  std::printf("  wall time                %.3f s\n", median.wall_s);
+  std::printf("  mean contacts per sphere %.2f\n", median.contacts_per_sphere);
+  std::printf("  top platen stress        %.3f kPa (at the end)\n", median.platen_stress / 1e3);
   std::printf("  peak memory              %.1f MB\n", peak_memory_mb());
   std::printf("  threads                  %ld\n", threads);
   return 0;

@@ -87,7 +87,7 @@ public:
     const double d_pow_n_1 = pow_n_minus_1(d);
     const double d_pow_n = d_pow_n_1 * d;
     const EepaHistory next = d > h.max_overlap ? grown_history(d, d_pow_n, g) : h;
-    const double d_pow_x = next.kadh > 0 ? pow_x(d) : 0;
+    const double d_pow_x = next.kadh == 0 ? 0 : x_is_n_ ? d_pow_n : pow_x(d);
 
     const double virgin = p_.k1 * d_pow_n;                                   // (a) - f0
     const double unloading = p_.k2 * (d_pow_n - next.plastic_overlap_pow_n); // (b) - f0

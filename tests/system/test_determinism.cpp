@@ -74,3 +74,26 @@ TEST_CASE("contact history survives neighbour-list rebuilds: the skin does not c
   CHECK(rebuilds_small > 5 * rebuilds_large); // the lists really were rebuilt more often
   CHECK(same_bytes(small_skin, large_skin));
 }
+
+TEST_CASE("a copied World is an independent branch that continues exactly like the original") {
+  WorldSettings s = settings(2.5e-6, Vec3(0, 0, -9.81));
+  World w(ContactModel{eepa(1e5, 4e6, 8.0), {0.5, 0.005}}, s);
+  const Index t = w.add_template(make_paired_sphere(0.85e-3, 1.5, 4150));
+  w.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {0.5, 0.0}));
+  w.add_wall(cylinder_wall("mould", {0, 0, 4e-3, -1, 1}, {0.0, 0.0}));
+  Rng rng(7);
+  for (const auto& p : random_placements({0, 0, 4e-3, 1.3e-3, 1.0e-2}, w.templates()[t], 60, 1e-5, rng))
+    w.add_body(t, p.position, p.orientation, Vec3(0, 0, -0.3));
+  w.run(4000);
+  World branch = w;
+  w.run(2000);
+  CHECK_FALSE(same_bytes(state_bytes(w), state_bytes(branch)));
+  branch.run(2000);
+  CHECK(same_bytes(state_bytes(w), state_bytes(branch)));
+  // Diverging branches do not disturb each other: move one platen only.
+  World other = w;
+  other.wall(0).velocity = Vec3(0, 0, 0.01);
+  other.run(100);
+  w.run(100);
+  CHECK_FALSE(same_bytes(state_bytes(w), state_bytes(other)));
+}

@@ -84,7 +84,8 @@ Mom pair_union_mom(const Vec3& c1, double r1, const Vec3& c2, double r2) {
   return {v, f1 + v * c1, s1 + f1 * c1.transpose() + c1 * f1.transpose() + v * c1 * c1.transpose()};
 }
 
-// Brute force: midpoint rule on an n^3 voxel grid over the bounding box.
+// Brute force: midpoint rule on an n^3 voxel grid over the bounding box (plain loops, so that
+// it stays quick in unoptimised builds).
 MassProperties voxel_mass_properties(const std::vector<ClumpSphere>& s, int n) {
   Vec3 lo = s[0].offset, hi = lo;
   for (const auto& b : s) {
@@ -92,21 +93,34 @@ MassProperties voxel_mass_properties(const std::vector<ClumpSphere>& s, int n) {
     hi = hi.cwiseMax(b.offset + Vec3::Constant(b.radius));
   }
   const Vec3 h = (hi - lo) / n;
-  Mom m;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
+  std::vector<double> c, r2;
+  for (const auto& b : s) {
+    c.insert(c.end(), {b.offset.x(), b.offset.y(), b.offset.z()});
+    r2.push_back(b.radius * b.radius);
+  }
+  double sum[10] = {}; // 1, x, y, z, xx, yy, zz, xy, xz, yz
+  for (int i = 0; i < n; ++i) {
+    const double x = lo.x() + (i + 0.5) * h.x();
+    for (int j = 0; j < n; ++j) {
+      const double y = lo.y() + (j + 0.5) * h.y();
       for (int k = 0; k < n; ++k) {
-        const Vec3 x = lo + Vec3((i + 0.5) * h.x(), (j + 0.5) * h.y(), (k + 0.5) * h.z());
+        const double z = lo.z() + (k + 0.5) * h.z();
         bool in = false;
-        for (const auto& b : s) in = in || (x - b.offset).squaredNorm() < b.radius * b.radius;
+        for (std::size_t b = 0; b < r2.size() && !in; ++b) {
+          const double dx = x - c[3 * b], dy = y - c[3 * b + 1], dz = z - c[3 * b + 2];
+          in = dx * dx + dy * dy + dz * dz < r2[b];
+        }
         if (!in) continue;
-        m.v += 1;
-        m.f += x;
-        m.s += x * x.transpose();
+        const double v[10] = {1, x, y, z, x * x, y * y, z * z, x * y, x * z, y * z};
+        for (int m = 0; m < 10; ++m) sum[m] += v[m];
       }
+    }
+  }
   const double dv = h.prod();
-  m.v *= dv;
-  m.f *= dv;
+  Mom m;
+  m.v = sum[0] * dv;
+  m.f = Vec3(sum[1], sum[2], sum[3]) * dv;
+  m.s << sum[4], sum[7], sum[8], sum[7], sum[5], sum[9], sum[8], sum[9], sum[6];
   m.s *= dv;
   return to_mass_properties(m);
 }
@@ -210,7 +224,10 @@ TEST_CASE("clump: two unequal overlapping spheres against cap formulas and voxel
     const MassProperties mp = dem::union_mass_properties({{c1, c.r1}, {c2, c.r2}});
     CHECK(deviation(mp, expected, c.r1 + c.r2) < 1e-12);
     // The exact formulas themselves against brute force (0.5 %: voxels of 1/100 of the box).
-    CHECK(deviation(voxel_mass_properties({{c1, c.r1}, {c2, c.r2}}, 100), expected, c.r1 + c.r2) < 5e-3);
+    const double voxel_dev =
+        deviation(voxel_mass_properties({{c1, c.r1}, {c2, c.r2}}, 100), expected, c.r1 + c.r2);
+    INFO("voxel deviation " << voxel_dev);
+    CHECK(voxel_dev < 5e-3);
   }
 }
 
@@ -314,7 +331,7 @@ TEST_CASE("clump: numerical union of a triple overlap against a known union, wit
   const std::vector<ClumpSphere> s{{ca, 1.0}, {cb, 0.8}, {cc, 0.45}};
   const double err = deviation(dem::union_mass_properties(s), expected, 2);
   const double err_coarse = deviation(dem::union_mass_properties(s, 64), expected, 2);
-  MESSAGE("numerical union deviation: " << err << " (resolution 512), " << err_coarse << " (64)");
+  INFO("numerical union deviation: " << err << " (resolution 512), " << err_coarse << " (64)");
   CHECK(err < 2e-5);
   CHECK(err > 1e-10); // really took the numerical path
   CHECK(err_coarse < 3e-3);
@@ -330,7 +347,7 @@ TEST_CASE("clump: numerical union of four mutually overlapping spheres against v
   CHECK(deviation(mp, voxel_mass_properties(s, 100), 1.5) < 5e-3);
   // Within the stated 2e-5 of the high-resolution answer.
   const double err = deviation(mp, dem::union_mass_properties(s, 2048), 1.5);
-  MESSAGE("deviation from resolution 2048: " << err);
+  INFO("deviation from resolution 2048: " << err);
   CHECK(err < 2e-5);
 }
 

@@ -137,7 +137,7 @@ TEST_CASE("rigid rotation: the splitting is second order against the symmetric t
     const int n = 100 << k;
     err[k] = angle_between(integrate(split_step, q0, L, I, T / n, n), exact);
   }
-  MESSAGE("splitting orientation errors at dt, dt/2, dt/4: " << err[0] << ", " << err[1] << ", " << err[2]);
+  INFO("splitting orientation errors at dt, dt/2, dt/4: " << err[0] << ", " << err[1] << ", " << err[2]);
   CHECK(err[0] < 1e-2);
   CHECK(err[0] / err[1] == doctest::Approx(4).epsilon(0.05));
   CHECK(err[1] / err[2] == doctest::Approx(4).epsilon(0.05));
@@ -160,7 +160,7 @@ TEST_CASE("rigid rotation: asymmetric body conserves energy without drift, secon
     if (s > n - window) last = std::max(last, e);
     norm_dev = std::max(norm_dev, std::abs(q.norm() - 1));
   }
-  MESSAGE("energy error: max " << worst << ", first 1000 steps " << first << ", last 1000 " << last);
+  INFO("energy error: max " << worst << ", first 1000 steps " << first << ", last 1000 " << last);
   CHECK(worst < 1e-4);
   CHECK(last < 1.5 * first); // bounded oscillation, no secular drift over 10^5 steps
   CHECK(norm_dev < 1e-14);
