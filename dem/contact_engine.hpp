@@ -5,6 +5,7 @@
 #include "dem/contact/contact_law.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/particles.hpp"
+#include "dem/spatial_order.hpp"
 #include "dem/wall.hpp"
 
 #include <algorithm>
@@ -30,6 +31,11 @@ public:
   virtual void remap_pairs(const NeighborList& before, const NeighborList& now,
                            std::int64_t parallel_threshold) = 0;
   virtual void resize(std::size_t spheres, std::size_t walls) = 0;
+  /// Renumbers the spheres (new index k holds old sphere sphere_order[k]) and returns the pairs
+  /// of `list` that are in contact, in the new numbering, with this engine's pair history
+  /// reordered to match: the `before` list for the next remap_pairs.
+  virtual NeighborList renumber(const NeighborList& list, const std::vector<Index>& sphere_order,
+                                const std::vector<Index>& new_of_old) = 0;
   /// Computes all contact forces into spheres.force / spheres.torque and the wall loads.
   /// Loops over at most parallel_threshold items run on one thread.
   virtual ContactStats compute(const NeighborList& list, Spheres& s, std::vector<Wall>& walls, double dt,
@@ -70,6 +76,43 @@ public:
       wall_touching_[w].resize(spheres, 0);
       wall_force_[w].resize(spheres, Vec3::Zero());
     }
+  }
+
+  NeighborList renumber(const NeighborList& list, const std::vector<Index>& sphere_order,
+                        const std::vector<Index>& new_of_old) override {
+    struct Entry {
+      Index row, partner, pair;
+      bool swapped; // body 1 and body 2 exchange roles
+    };
+    std::vector<Entry> touching;
+    for (Index i = 0; i + 1 < list.row_start.size(); ++i)
+      for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p)
+        if (pair_touching_[p]) {
+          const Index a = new_of_old[i], b = new_of_old[list.partner[p]];
+          touching.push_back({std::min(a, b), std::max(a, b), p, a > b});
+        }
+    std::sort(touching.begin(), touching.end(), [](const Entry& x, const Entry& y) {
+      return x.row != y.row ? x.row < y.row : x.partner < y.partner;
+    });
+    NeighborList translated;
+    translated.row_start.assign(sphere_order.size() + 1, 0);
+    std::vector<History> history;
+    history.reserve(touching.size());
+    for (const Entry& e : touching) {
+      ++translated.row_start[e.row + 1];
+      translated.partner.push_back(e.partner);
+      history.push_back(e.swapped ? pair_history_[e.pair].swapped() : pair_history_[e.pair]);
+    }
+    for (std::size_t i = 0; i < sphere_order.size(); ++i)
+      translated.row_start[i + 1] += translated.row_start[i];
+    pair_history_ = std::move(history);
+    pair_touching_.assign(touching.size(), 1);
+    for (std::size_t w = 0; w < wall_history_.size(); ++w) {
+      permute(wall_history_[w], sphere_order);
+      permute(wall_touching_[w], sphere_order);
+      permute(wall_force_[w], sphere_order);
+    }
+    return translated;
   }
 
   double max_stiffness(const ContactGeometry& g) const override { return law_.max_stiffness(g); }

@@ -20,8 +20,12 @@ struct Bodies {
   // Properties.
   std::vector<double> mass;            // kg
   std::vector<Vec3> principal_inertia; // kg m^2, body frame
+  std::vector<Index> id;               // insertion order: stable when bodies are reordered in memory
   std::vector<Index> template_id;      // which BodyTemplate it was made from
   std::vector<Index> first_sphere;     // size() + 1 entries
+  // 1 for a single sphere at the centre of mass: omega = L / I and the sphere sits at the body
+  // centre, so the step skips the frame rotations (a fast path, same result to roundoff).
+  std::vector<std::uint8_t> centred_sphere;
   // Derived each step.
   std::vector<Vec3> angular_velocity; // rad/s, world frame
   std::vector<Vec3> force;            // N

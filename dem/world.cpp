@@ -2,6 +2,7 @@
 
 #include "dem/input_error.hpp"
 #include "dem/rigid_rotation.hpp"
+#include "dem/spatial_order.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -64,6 +65,7 @@ Index World::add_body(Index template_id, const Vec3& position, const Quat& orien
                                      (t.principal_inertia.cwiseProduct(q.conjugate() * angular_velocity)));
   bodies_.mass.push_back(t.mass);
   bodies_.principal_inertia.push_back(t.principal_inertia);
+  bodies_.id.push_back(b);
   bodies_.template_id.push_back(template_id);
   bodies_.angular_velocity.push_back(angular_velocity);
   bodies_.force.push_back(Vec3::Zero());
@@ -80,6 +82,9 @@ Index World::add_body(Index template_id, const Vec3& position, const Quat& orien
     spheres_.torque.push_back(Vec3::Zero());
   }
   bodies_.first_sphere.push_back(static_cast<Index>(spheres_.size()));
+  const Vec3& inertia = t.principal_inertia;
+  bodies_.centred_sphere.push_back(t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() &&
+                                   inertia.x() == inertia.y() && inertia.y() == inertia.z());
   update_spheres(b);
   ready_ = false;
   return b;
@@ -97,10 +102,22 @@ std::size_t World::add_wall(Wall w) {
   return walls_.size() - 1;
 }
 
+Vec3 World::body_angular_velocity(std::size_t b) const {
+  if (bodies_.centred_sphere[b]) return bodies_.angular_momentum[b] / bodies_.principal_inertia[b].x();
+  return angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
+}
+
 void World::update_spheres(std::size_t b) {
   const Vec3& x = bodies_.position[b];
   const Vec3& v = bodies_.velocity[b];
   const Vec3& w = bodies_.angular_velocity[b];
+  if (bodies_.centred_sphere[b]) {
+    const Index s = bodies_.first_sphere[b];
+    spheres_.position[s] = x;
+    spheres_.velocity[s] = v;
+    spheres_.omega[s] = w;
+    return;
+  }
   const Quat& q = bodies_.orientation[b];
   for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
     const Vec3 arm = q * spheres_.offset[s];
@@ -145,14 +162,14 @@ void World::guard_time_step(double relative_overlap) const {
 void World::prepare() {
   engine_->resize(spheres_.size(), walls_.size());
   guard_time_step(settings_.reference_overlap);
-  rebuild();
+  rebuild(false);
   // A zero step: forces of the current state without advancing the incremental springs, so
   // that re-preparing (after adding a wall, say) does not count a displacement twice.
   compute_forces(0.0);
   ready_ = true;
 }
 
-void World::rebuild() {
+void World::rebuild(bool reorder) {
   // Failures surface here, once per rebuild rather than every step.
   for (std::size_t b = 0; b < bodies_.size(); ++b) {
     const Vec3& x = bodies_.position[b];
@@ -171,6 +188,7 @@ void World::rebuild() {
       throw std::runtime_error(s.str());
     }
   }
+  if (reorder) reorder_bodies();
   double skin = settings_.skin;
   if (skin == 0 && !spheres_.radius.empty())
     skin = 0.2 * *std::min_element(spheres_.radius.begin(), spheres_.radius.end());
@@ -181,6 +199,47 @@ void World::rebuild() {
   ++list_builds_;
   // Overlaps beyond the reference mean the contacts are stiffer than the start-up check assumed.
   if (stats_.max_relative_overlap > settings_.reference_overlap) guard_time_step(stats_.max_relative_overlap);
+}
+
+void World::reorder_bodies() {
+  double cell = 0;
+  for (const auto& t : templates_) cell = std::max(cell, 2 * t.bounding_radius);
+  const std::vector<Index> order = spatial_order(bodies_.position, cell);
+  std::vector<Index> sphere_order;
+  sphere_order.reserve(spheres_.size());
+  for (const Index b : order)
+    for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) sphere_order.push_back(s);
+  const std::vector<Index> body_new_of_old = inverse_permutation(order);
+  list_ = engine_->renumber(list_, sphere_order, inverse_permutation(sphere_order));
+
+  Bodies& b = bodies_;
+  std::vector<Index> first{0};
+  for (const Index o : order) first.push_back(first.back() + (b.first_sphere[o + 1] - b.first_sphere[o]));
+  b.first_sphere = std::move(first);
+  permute(b.position, order);
+  permute(b.orientation, order);
+  permute(b.velocity, order);
+  permute(b.angular_momentum, order);
+  permute(b.mass, order);
+  permute(b.principal_inertia, order);
+  permute(b.id, order);
+  permute(b.template_id, order);
+  permute(b.centred_sphere, order);
+  permute(b.angular_velocity, order);
+  permute(b.force, order);
+  permute(b.torque, order);
+
+  Spheres& s = spheres_;
+  permute(s.body, sphere_order);
+  for (auto& owner : s.body) owner = body_new_of_old[owner];
+  permute(s.offset, sphere_order);
+  permute(s.radius, sphere_order);
+  permute(s.body_mass, sphere_order);
+  permute(s.position, sphere_order);
+  permute(s.velocity, sphere_order);
+  permute(s.omega, sphere_order);
+  permute(s.force, sphere_order);
+  permute(s.torque, sphere_order);
 }
 
 void World::compute_forces(double dt) {
@@ -214,8 +273,7 @@ void World::step() {
     bodies_.position[b] += dt * bodies_.velocity[b];
     bodies_.orientation[b] =
         rotate_free(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b], dt);
-    bodies_.angular_velocity[b] =
-        angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
+    bodies_.angular_velocity[b] = body_angular_velocity(b);
     update_spheres(b);
   }
   for (auto& w : walls_)
@@ -223,7 +281,8 @@ void World::step() {
   time_ += dt;
   ++steps_;
 
-  if (list_.needs_rebuild(spheres_.position, parallel_threshold)) rebuild();
+  const bool reorder = settings_.reorder_interval > 0 && steps_ % settings_.reorder_interval == 0;
+  if (reorder || list_.needs_rebuild(spheres_.position, parallel_threshold)) rebuild(reorder);
   compute_forces(dt);
 
 #pragma omp parallel for if (nb > parallel_threshold) schedule(static)
@@ -231,8 +290,7 @@ void World::step() {
     const auto b = static_cast<std::size_t>(bi);
     bodies_.velocity[b] += (half / bodies_.mass[b]) * bodies_.force[b];
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
-    bodies_.angular_velocity[b] =
-        angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
+    bodies_.angular_velocity[b] = body_angular_velocity(b);
   }
 }
 

@@ -34,6 +34,9 @@ struct WorldSettings {
   // Loops over fewer items run on one thread: waking a thread team costs more than such small
   // work, and far more when the machine is oversubscribed. Results never depend on it.
   std::int64_t parallel_threshold = 2048;
+  // Every this many steps bodies are re-sorted in memory by position (0: never). On a fixed
+  // step schedule, not at list rebuilds, so that results do not depend on the skin.
+  std::uint64_t reorder_interval = 1000;
   // Bodies whose centre leaves this box end the run with an error.
   Vec3 domain_min = Vec3::Constant(-1e3), domain_max = Vec3::Constant(1e3); // m
 };
@@ -91,9 +94,11 @@ public:
 
 private:
   void prepare();
-  void rebuild();
+  void rebuild(bool reorder);
+  void reorder_bodies();
   void compute_forces(double dt);
   void update_spheres(std::size_t body);
+  Vec3 body_angular_velocity(std::size_t body) const;
   void guard_time_step(double relative_overlap) const;
 
   WorldSettings settings_;

@@ -57,6 +57,9 @@ template <class Normal> struct ContactLaw {
   struct History {
     typename Normal::History normal{};
     MindlinTangential::History tangential{};
+    /// The same contact seen with bodies 1 and 2 exchanged (renumbering can swap them): the
+    /// normal histories are symmetric, the tangential spring changes sign.
+    History swapped() const { return {normal, tangential.swapped()}; }
   };
   struct Result {
     Vec3 force;          // N, on body 1

@@ -16,6 +16,8 @@ struct MindlinTangential {
 
   struct History {
     Vec3 spring_force = Vec3::Zero(); // N, elastic tangential force on body 1
+    /// The same contact seen with bodies 1 and 2 exchanged.
+    History swapped() const { return {-spring_force}; }
   };
   struct Result {
     Vec3 force; // N, tangential force on body 1

@@ -97,3 +97,63 @@ TEST_CASE("a copied World is an independent branch that continues exactly like t
   w.run(100);
   CHECK_FALSE(same_bytes(state_bytes(w), state_bytes(other)));
 }
+
+TEST_CASE("re-sorting bodies in memory keeps every body's identity and motion") {
+  // Free bodies (no contacts, no gravity) whose motion is known exactly: after several
+  // reorders, body id k must still be where its own velocity took it.
+  WorldSettings s = settings(1e-5);
+  s.reorder_interval = 7;
+  World w(ContactModel{hertz_mindlin(0.5), {0.5, 0.0}}, s);
+  const Index sphere = w.add_template(make_sphere(1e-3, 2500));
+  const Index pair = w.add_template(make_paired_sphere(1e-3, 1.5, 2500));
+  std::vector<Vec3> start, velocity;
+  Rng rng(3);
+  for (int k = 0; k < 40; ++k) {
+    start.emplace_back(0.01 * k, 0.01 * (k % 3), 0);
+    velocity.emplace_back(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    w.add_body(k % 2 ? pair : sphere, start.back(), Quat::Identity(), velocity.back());
+  }
+  w.run(500);
+  bool reordered = false;
+  for (std::size_t b = 0; b < w.bodies().size(); ++b) {
+    const Index id = w.bodies().id[b];
+    reordered = reordered || id != b;
+    CHECK((w.bodies().position[b] - (start[id] + w.time() * velocity[id])).norm() < 1e-12);
+    CHECK(w.bodies().template_id[b] == (id % 2 ? pair : sphere));
+    for (Index sp = w.bodies().first_sphere[b]; sp < w.bodies().first_sphere[b + 1]; ++sp)
+      CHECK(w.spheres().body[sp] == b);
+  }
+  CHECK(reordered); // the test would be empty if the order never changed
+}
+
+TEST_CASE("re-sorting bodies in memory carries contact history: same physics to roundoff") {
+  // One reorder at step 8000 of a settling bed; 10 steps later the state must agree with a run
+  // that never reorders to roundoff. (Over long runs the granular dynamics amplify the roundoff
+  // of differently ordered sums, so the comparison is made right after the reorder.) A reorder
+  // that lost tangential springs or plastic overlaps would differ by ~1e-8 m within 10 steps.
+  auto positions_after = [](std::uint64_t interval) {
+    WorldSettings s = settings(2.5e-6, Vec3(0, 0, -9.81));
+    s.reorder_interval = interval;
+    World w(ContactModel{eepa(1e5, 4e6, 8.0), {0.5, 0.005}}, s);
+    const Index t = w.add_template(make_paired_sphere(0.85e-3, 1.5, 4150));
+    w.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {0.5, 0.0}));
+    w.add_wall(cylinder_wall("mould", {0, 0, 4e-3, -1, 1}, {0.0, 0.0}));
+    Rng rng(11);
+    for (const auto& p : random_placements({0, 0, 4e-3, 1.3e-3, 6.0e-3}, w.templates()[t], 60, 1e-5, rng))
+      w.add_body(t, p.position, p.orientation, Vec3(0, 0, -0.3));
+    w.run(8010);
+    CHECK(w.contact_stats().sphere_contacts > 10);
+    std::vector<Vec3> by_id(w.bodies().size());
+    bool moved = false;
+    for (std::size_t b = 0; b < w.bodies().size(); ++b) {
+      by_id[w.bodies().id[b]] = w.bodies().position[b];
+      moved = moved || w.bodies().id[b] != b;
+    }
+    CHECK(moved == (interval != 0));
+    return by_id;
+  };
+  const auto never = positions_after(0), once = positions_after(8000);
+  double worst = 0;
+  for (std::size_t k = 0; k < never.size(); ++k) worst = std::max(worst, (never[k] - once[k]).norm());
+  CHECK(worst < 1e-13);
+}
