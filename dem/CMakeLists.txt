@@ -4,6 +4,7 @@ add_library(calidem_dem
   insertion.cpp
   neighbor_list.cpp
   settle.cpp
+  spatial_order.cpp
   world.cpp
 )
 target_include_directories(calidem_dem PUBLIC ${PROJECT_SOURCE_DIR})
