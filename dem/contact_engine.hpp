@@ -9,6 +9,7 @@
 #include "dem/wall.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -38,7 +39,9 @@ public:
                                 const std::vector<Index>& new_of_old) = 0;
   /// Computes all contact forces into spheres.force / spheres.torque and the wall loads.
   /// Loops over at most parallel_threshold items run on one thread.
-  virtual ContactStats compute(const NeighborList& list, Spheres& s, std::vector<Wall>& walls, double dt,
+  /// near_walls[i]: bit w set if sphere i may touch wall w (from the last list build).
+  virtual ContactStats compute(const NeighborList& list, const std::vector<std::uint32_t>& near_walls,
+                               Spheres& s, std::vector<Wall>& walls, double dt,
                                std::int64_t parallel_threshold) = 0;
   virtual double max_stiffness(const ContactGeometry& g) const = 0;
 };
@@ -118,8 +121,8 @@ public:
   double max_stiffness(const ContactGeometry& g) const override { return law_.max_stiffness(g); }
   std::unique_ptr<ContactEngineBase> clone() const override { return std::make_unique<ContactEngine>(*this); }
 
-  ContactStats compute(const NeighborList& list, Spheres& s, std::vector<Wall>& walls, double dt,
-                       std::int64_t parallel_threshold) override {
+  ContactStats compute(const NeighborList& list, const std::vector<std::uint32_t>& near_walls, Spheres& s,
+                       std::vector<Wall>& walls, double dt, std::int64_t parallel_threshold) override {
     const auto n = static_cast<std::int64_t>(s.size());
     std::size_t pair_contacts = 0, wall_contacts = 0;
     double max_rel = 0;
@@ -164,7 +167,6 @@ public:
     }
 
     // 2. Wall forces into per-sphere slots, and 3. the per-sphere sums in fixed order.
-    const std::size_t nw = walls.size();
 #pragma omp parallel for if (n > parallel_threshold) schedule(static) reduction(+ : wall_contacts) reduction(max : max_rel)
     for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<Index>(ii);
@@ -178,7 +180,9 @@ public:
         f -= pair_force_[p];
         t += pair_torque_2_[p];
       }
-      for (std::size_t w = 0; w < nw; ++w) {
+      // Only the walls this sphere was near at the last list build: the rest cannot touch it.
+      for (std::uint32_t mask = near_walls[i]; mask != 0; mask &= mask - 1) {
+        const auto w = static_cast<std::size_t>(std::countr_zero(mask));
         const Wall& wall = walls[w];
         const WallTouch c =
             wall.active
@@ -210,7 +214,7 @@ public:
     }
 
     // 4. Wall loads: block partial sums of a fixed block size, added in block order.
-    for (std::size_t w = 0; w < nw; ++w) reduce_wall_load(walls[w], w, s, parallel_threshold);
+    for (std::size_t w = 0; w < walls.size(); ++w) reduce_wall_load(walls[w], w, s, parallel_threshold);
     return {pair_contacts, wall_contacts, max_rel};
   }
 

@@ -72,6 +72,15 @@ template <int k> void principal_substep(Quat& q, Vec3& body_l, double h_over_i) 
   q.vec()[j] = c * vj - s * vi;
 }
 
+// Brings a quaternion that is unit up to roundoff (a product of unit quaternions) back to unit
+// length: one Newton step for 1/sqrt(n) about n = 1, exact to O((n - 1)^2) ~ 1e-32, with no
+// square root or division (those dominated the cost of the whole rotation update).
+inline Quat renormalized(const Quat& q) {
+  Quat r = q;
+  r.coeffs() *= 0.5 * (3.0 - q.squaredNorm());
+  return r;
+}
+
 } // namespace rigid_detail
 
 /// The symmetric splitting x dt/2, y dt/2, z dt, y dt/2, x dt/2 of the free rigid body
@@ -88,7 +97,7 @@ inline Quat rotate_free_splitting(const Quat& q, const Vec3& L_world, const Vec3
   principal_substep<2>(r, body_l, dt / principal_inertia.z());
   principal_substep<1>(r, body_l, hy);
   principal_substep<0>(r, body_l, hx);
-  return r.normalized();
+  return rigid_detail::renormalized(r);
 }
 
 /// Advances orientation q (body->world) over dt with the world angular momentum L held fixed
@@ -102,7 +111,7 @@ inline Quat rotate_free(const Quat& q, const Vec3& L_world, const Vec3& principa
   const double lo = m.minCoeff(), hi = m.maxCoeff();
   if (hi - lo <= rigid_detail::equal_moment_tolerance * hi) {
     // Sphere: omega = L / I is constant in the world frame.
-    return (rotation_quat(L_world * (3.0 * dt / m.sum())) * q).normalized();
+    return rigid_detail::renormalized(rotation_quat(L_world * (3.0 * dt / m.sum())) * q);
   }
   const bool eq12 = equal_moments(m.y(), m.z()), eq02 = equal_moments(m.x(), m.z());
   if (eq12 || eq02 || equal_moments(m.x(), m.y())) {
@@ -117,7 +126,7 @@ inline Quat rotate_free(const Quat& q, const Vec3& L_world, const Vec3& principa
     rigid_detail::sin_cos(0.5 * spin, sn, cs);
     Quat body(cs, 0, 0, 0);
     body.vec()[s] = sn;
-    return (rotation_quat(L_world * (dt / transverse)) * q * body).normalized();
+    return rigid_detail::renormalized(rotation_quat(L_world * (dt / transverse)) * q * body);
   }
   return rotate_free_splitting(q, L_world, principal_inertia, dt);
 }

@@ -93,6 +93,24 @@ inline WallTouch touch(const PlaneWall& w, const Vec3& x, double r) {
   return {r - (x - w.point).dot(w.normal), -w.normal};
 }
 
+/// True if a sphere could touch the wall after it and the wall have each moved less than
+/// margin / 2: the wall neighbour test of the Verlet list.
+inline bool near(const PlaneWall& w, const Vec3& x, double r, double margin) {
+  return r + margin - (x - w.point).dot(w.normal) > 0;
+}
+
+inline bool near(const CylinderWall& w, const Vec3& x, double r, double margin) {
+  if (x.z() < w.z_min - margin || x.z() > w.z_max + margin) return false;
+  const double dx = x.x() - w.centre_x, dy = x.y() - w.centre_y;
+  return r + margin - (w.radius - std::sqrt(dx * dx + dy * dy)) > 0;
+}
+
+/// A point that moves with the wall, to measure how far it went since the last list build.
+inline Vec3 anchor(const Wall& w) {
+  if (const auto* c = std::get_if<CylinderWall>(&w.shape)) return {c->centre_x, c->centre_y, c->z_min};
+  return std::get<PlaneWall>(w.shape).point;
+}
+
 inline WallTouch touch(const CylinderWall& w, const Vec3& x, double r) {
   if (x.z() < w.z_min || x.z() > w.z_max) return {-1, Vec3::Zero()};
   const double dx = x.x() - w.centre_x, dy = x.y() - w.centre_y;

@@ -37,8 +37,9 @@ World::World(ContactModel model, WorldSettings settings) : settings_(settings) {
 
 World::World(const World& o)
     : settings_(o.settings_), engine_(o.engine_->clone()), templates_(o.templates_), bodies_(o.bodies_),
-      spheres_(o.spheres_), walls_(o.walls_), list_(o.list_), stats_(o.stats_), time_(o.time_),
-      steps_(o.steps_), list_builds_(o.list_builds_), ready_(o.ready_) {}
+      spheres_(o.spheres_), walls_(o.walls_), list_(o.list_), near_walls_(o.near_walls_),
+      wall_anchor_(o.wall_anchor_), stats_(o.stats_), time_(o.time_), steps_(o.steps_),
+      list_builds_(o.list_builds_), ready_(o.ready_) {}
 
 World& World::operator=(const World& o) {
   if (this != &o) *this = World(o);
@@ -196,9 +197,32 @@ void World::rebuild(bool reorder) {
   next.build(spheres_.position, spheres_.radius, spheres_.body, skin, settings_.parallel_threshold);
   engine_->remap_pairs(list_, next, settings_.parallel_threshold);
   list_ = std::move(next);
+  if (walls_.size() > 32) throw InputError("walls", "at most 32 walls are supported");
+  near_walls_.assign(spheres_.size(), 0);
+  const auto ns = static_cast<std::int64_t>(spheres_.size());
+#pragma omp parallel for if (ns > settings_.parallel_threshold) schedule(static)
+  for (std::int64_t si = 0; si < ns; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    std::uint32_t mask = 0;
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      if (std::visit(
+              [&](const auto& shape) { return near(shape, spheres_.position[i], spheres_.radius[i], skin); },
+              walls_[w].shape))
+        mask |= std::uint32_t{1} << w;
+    near_walls_[i] = mask;
+  }
+  wall_anchor_.clear();
+  for (const auto& w : walls_) wall_anchor_.push_back(anchor(w));
   ++list_builds_;
   // Overlaps beyond the reference mean the contacts are stiffer than the start-up check assumed.
   if (stats_.max_relative_overlap > settings_.reference_overlap) guard_time_step(stats_.max_relative_overlap);
+}
+
+bool World::walls_moved() const {
+  const double limit2 = 0.25 * list_.skin() * list_.skin();
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if ((anchor(walls_[w]) - wall_anchor_[w]).squaredNorm() > limit2) return true;
+  return false;
 }
 
 void World::reorder_bodies() {
@@ -244,7 +268,7 @@ void World::reorder_bodies() {
 
 void World::compute_forces(double dt) {
   const std::int64_t parallel_threshold = settings_.parallel_threshold;
-  stats_ = engine_->compute(list_, spheres_, walls_, dt, parallel_threshold);
+  stats_ = engine_->compute(list_, near_walls_, spheres_, walls_, dt, parallel_threshold);
   const auto nb = static_cast<std::int64_t>(bodies_.size());
 #pragma omp parallel for if (nb > parallel_threshold) schedule(static)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
@@ -282,7 +306,8 @@ void World::step() {
   ++steps_;
 
   const bool reorder = settings_.reorder_interval > 0 && steps_ % settings_.reorder_interval == 0;
-  if (reorder || list_.needs_rebuild(spheres_.position, parallel_threshold)) rebuild(reorder);
+  if (reorder || walls_moved() || list_.needs_rebuild(spheres_.position, parallel_threshold))
+    rebuild(reorder);
   compute_forces(dt);
 
 #pragma omp parallel for if (nb > parallel_threshold) schedule(static)

@@ -96,6 +96,7 @@ private:
   void prepare();
   void rebuild(bool reorder);
   void reorder_bodies();
+  bool walls_moved() const;
   void compute_forces(double dt);
   void update_spheres(std::size_t body);
   Vec3 body_angular_velocity(std::size_t body) const;
@@ -108,6 +109,8 @@ private:
   Spheres spheres_;
   std::vector<Wall> walls_;
   NeighborList list_;
+  std::vector<std::uint32_t> near_walls_; // per sphere, bit w: may touch wall w
+  std::vector<Vec3> wall_anchor_;         // wall positions at the last list build
   ContactStats stats_;
   double time_ = 0;
   std::uint64_t steps_ = 0;

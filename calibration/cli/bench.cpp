@@ -14,7 +14,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <omp.h>
+#include <string>
 #include <sys/resource.h>
 #include <vector>
 
@@ -148,16 +150,34 @@ TimedRun timed_compression(const Bed& settled, std::uint64_t steps) {
 
 } // namespace
 
+/// "1,2" -> {1, 2}; each in [1, 1024].
+std::vector<int> thread_counts(const std::string& text) {
+  std::vector<int> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    char* stop = nullptr;
+    const long v = std::strtol(item.c_str(), &stop, 10);
+    if (item.empty() || *stop != '\0' || v < 1 || v > 1024)
+      throw dem::InputError(
+          "--threads", "expected a thread count or a comma-separated list (e.g. 1,2), got '" + text + "'");
+    out.push_back(static_cast<int>(v));
+    start = end + 1;
+  }
+  return out;
+}
+
 int bench(const Args& args) {
   const auto a = parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat"});
   const std::string wl = a.get("workload", "A");
   if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
   const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
-  const long threads = a.integer("threads", omp_get_max_threads(), 1, 1024);
+  const std::vector<int> threads = thread_counts(a.get("threads", std::to_string(omp_get_max_threads())));
   const long repeat = a.integer("repeat", 1, 1, 100);
   const Workload w{wl[0], static_cast<std::size_t>(a.integer("spheres", 20000, 2, 100000000)),
                    a.number("surface-energy", 8.0)};
-  omp_set_num_threads(static_cast<int>(threads));
+  omp_set_num_threads(*std::max_element(threads.begin(), threads.end())); // the untimed settle
 
   Bed bed = make_bed(w);
   World& world = bed.world;
@@ -169,28 +189,32 @@ int bench(const Args& args) {
                                          {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
 
   const double n_spheres = static_cast<double>(world.spheres().size());
-  std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %ld threads, %ld runs\n",
-              w.name, world.bodies().size(), world.spheres().size(),
-              w.name == 'A' ? "Hertz-Mindlin" : "EEPA (Table 2)", static_cast<unsigned long long>(steps),
-              table2_time_step, threads, repeat);
-  std::vector<TimedRun> runs;
-  for (long r = 0; r < repeat; ++r) {
-    runs.push_back(timed_compression(bed, steps));
-    std::printf("  run %ld: %.3f s, %.3f million sphere-steps/s\n", r + 1, runs.back().wall_s,
-                n_spheres * static_cast<double>(steps) / runs.back().wall_s / 1e6);
+  for (const int t : threads) {
+    omp_set_num_threads(t);
+    std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %d threads, %ld runs\n",
+                w.name, world.bodies().size(), world.spheres().size(),
+                w.name == 'A' ? "Hertz-Mindlin" : "EEPA (Table 2)", static_cast<unsigned long long>(steps),
+                table2_time_step, t, repeat);
+    std::vector<TimedRun> runs;
+    for (long r = 0; r < repeat; ++r) {
+      runs.push_back(timed_compression(bed, steps));
+      std::printf("  run %ld: %.3f s, %.3f million sphere-steps/s\n", r + 1, runs.back().wall_s,
+                  n_spheres * static_cast<double>(steps) / runs.back().wall_s / 1e6);
+      std::fflush(stdout);
+    }
+    std::sort(runs.begin(), runs.end(),
+              [](const TimedRun& x, const TimedRun& y) { return x.wall_s < y.wall_s; });
+    const TimedRun& median = runs[runs.size() / 2];
+    std::printf("median of %ld, %d threads:\n", repeat, t);
+    std::printf("  sphere-steps per second  %.3f million\n",
+                n_spheres * static_cast<double>(steps) / median.wall_s / 1e6);
+    std::printf("  wall time                %.3f s\n", median.wall_s);
+    std::printf("  mean contacts per sphere %.2f\n", median.contacts_per_sphere);
+    std::printf("  top platen stress        %.3f kPa (at the end)\n", median.platen_stress / 1e3);
+    std::printf("  peak memory              %.1f MB (whole process so far)\n", peak_memory_mb());
+    std::printf("  threads                  %d\n", t);
     std::fflush(stdout);
   }
-  std::sort(runs.begin(), runs.end(),
-            [](const TimedRun& x, const TimedRun& y) { return x.wall_s < y.wall_s; });
-  const TimedRun& median = runs[runs.size() / 2];
-  std::printf("median of %ld:\n", repeat);
-  std::printf("  sphere-steps per second  %.3f million\n",
-              n_spheres * static_cast<double>(steps) / median.wall_s / 1e6);
-  std::printf("  wall time                %.3f s\n", median.wall_s);
-  std::printf("  mean contacts per sphere %.2f\n", median.contacts_per_sphere);
-  std::printf("  top platen stress        %.3f kPa (at the end)\n", median.platen_stress / 1e3);
-  std::printf("  peak memory              %.1f MB\n", peak_memory_mb());
-  std::printf("  threads                  %ld\n", threads);
   return 0;
 }
 
