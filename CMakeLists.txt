@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(calidem VERSION 0.1.0 LANGUAGES CXX)
+project(calidem VERSION 0.1.0 LANGUAGES C CXX) # C: FindHDF5 compiles a C probe
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -16,6 +16,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(doctest REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_library(calidem_warnings INTERFACE)
 target_compile_options(calidem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion

@@ -1,7 +1,14 @@
+# The calibration layer as a library, so that the tests link exactly what the program runs.
+add_library(calidem_calibration
+  data/lab_data.cpp
+  data/wpd_import.cpp
+)
+target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE calidem_warnings)
+
 add_executable(calidem
   cli/main.cpp
   cli/bench.cpp
   cli/contact_curve.cpp
   cli/demo.cpp
 )
-target_link_libraries(calidem PRIVATE calidem_dem calidem_warnings)
+target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)

@@ -2,11 +2,14 @@ add_library(calidem_dem
   contact/eepa.cpp
   clump.cpp
   insertion.cpp
+  io/hdf5_file.cpp
+  io/run_record.cpp
+  io/xdmf.cpp
   neighbor_list.cpp
   settle.cpp
   spatial_order.cpp
   world.cpp
 )
 target_include_directories(calidem_dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(calidem_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json
+target_link_libraries(calidem_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json hdf5::hdf5
                                   PRIVATE calidem_warnings)

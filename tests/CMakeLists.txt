@@ -15,3 +15,16 @@ doctest_discover_tests(calidem_system_tests TEST_PREFIX "system:" ADD_LABELS 0 P
 
 # Command-line contracts: the program itself, run as a user would.
 add_subdirectory(cli)
+
+# Calibration layer (lab data loading and validation, importers): fast, so labelled "unit" and also
+# run under the sanitizers. The tests read the shipped experiments_data/ files from the source tree.
+file(GLOB calibration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calibration/*.cpp)
+add_executable(calidem_calibration_tests main.cpp ${calibration_sources})
+target_link_libraries(calidem_calibration_tests PRIVATE calidem_calibration calidem_warnings doctest::doctest)
+target_compile_definitions(calidem_calibration_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doctest_discover_tests(calidem_calibration_tests TEST_PREFIX "calibration:" ADD_LABELS 0 PROPERTIES LABELS "unit")
+
+# Cost of the simulation records (a snapshot of 20,000 spheres, a time-series sample): prints the
+# figures, asserts nothing. Not a test: run it by hand.
+add_executable(calidem_bench_records bench_records.cpp)
+target_link_libraries(calidem_bench_records PRIVATE calidem_dem calidem_warnings)

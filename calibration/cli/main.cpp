@@ -1,6 +1,7 @@
 // calidem: calibration of DEM parameters against laboratory tests. Dispatches subcommands and
 // is the one place where errors are caught, printed and turned into a non-zero exit code.
 #include "calibration/cli/commands.hpp"
+#include "calibration/data/wpd_import.hpp"
 #include "dem/input_error.hpp"
 
 #include <cstdio>
@@ -17,11 +18,19 @@ struct Command {
 };
 
 const Command commands[] = {
-    {"demo", "demo [--steps N] [--threads T]   short settling simulation of paired particles",
+    {"demo",
+     "demo [--bodies N] [--time S] [--threads T] [--seed K]   short settling simulation of paired particles",
      calidem::cli::demo},
     {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
      calidem::cli::contact_curve},
-    {"bench", "bench [--workload A|B] [--steps N] [--threads T]   kernel benchmark", calidem::cli::bench},
+    {"import-wpd",
+     "import-wpd DATASET.json FLOW.csv --mc PCT --uncertainty KPA [--dataset NAME] [--reference TXT] "
+     "[--output F]   merge a WebPlotDigitizer flow function into a lab data file",
+     calidem::data::import_wpd_command},
+    {"bench",
+     "bench [--workload A|B] [--steps N] [--threads T] [--spheres N] [--repeat R] [--surface-energy G]   "
+     "kernel benchmark",
+     calidem::cli::bench},
 };
 
 void print_usage() {
