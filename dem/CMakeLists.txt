@@ -2,6 +2,7 @@ add_library(calidem_dem
   contact/eepa.cpp
   clump.cpp
   insertion.cpp
+  io/checkpoint.cpp
   io/hdf5_file.cpp
   io/run_record.cpp
   io/xdmf.cpp
@@ -11,5 +12,6 @@ add_library(calidem_dem
   world.cpp
 )
 target_include_directories(calidem_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(calidem_dem PRIVATE CALIDEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(calidem_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json hdf5::hdf5
                                   PRIVATE calidem_warnings)

@@ -3,15 +3,18 @@
 // parallel and then summed per sphere in a fixed order (its row, then its column, then its
 // walls), so results are bitwise identical for any number of threads.
 #include "dem/contact/contact_law.hpp"
+#include "dem/input_error.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/particles.hpp"
 #include "dem/spatial_order.hpp"
 #include "dem/wall.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace dem {
@@ -21,6 +24,16 @@ struct ContactStats {
   std::size_t sphere_contacts = 0; // sphere-sphere pairs in contact
   std::size_t wall_contacts = 0;   // sphere-wall contacts
   double max_relative_overlap = 0; // max over contacts of overlap / smaller radius
+};
+
+/// The contact history in a law-independent form, for checkpoints: every sphere pair and every
+/// (wall, sphere) in contact, with its history as value_names.size() doubles per contact.
+struct ContactHistoryState {
+  std::vector<std::array<Index, 2>> pairs;         // sphere i < j, sorted
+  std::vector<double> pair_values;                 // pairs.size() x value_names.size(), row-major
+  std::vector<std::array<Index, 2>> wall_contacts; // wall, sphere
+  std::vector<double> wall_values;
+  std::vector<std::string> value_names; // of the law's History, e.g. "normal.max_overlap"
 };
 
 /// The law-independent face of the engine: one virtual call per step, never per contact.
@@ -44,6 +57,14 @@ public:
                                Spheres& s, std::vector<Wall>& walls, double dt,
                                std::int64_t parallel_threshold) = 0;
   virtual double max_stiffness(const ContactGeometry& g) const = 0;
+  /// The history of the contacts touching at the last force evaluation; `list` is the list the
+  /// engine's pair history is aligned with.
+  virtual ContactHistoryState export_history(const NeighborList& list) const = 0;
+  /// Replaces all history by `h` (throws InputError if its value names are not this law's or an
+  /// index is out of range) and returns the touching pairs as a list aligned with the new pair
+  /// history, like renumber: the `before` list for the next remap_pairs.
+  virtual NeighborList import_history(const ContactHistoryState& h, std::size_t spheres,
+                                      std::size_t walls) = 0;
 };
 
 template <class Law> class ContactEngine final : public ContactEngineBase {
@@ -119,6 +140,80 @@ public:
   }
 
   double max_stiffness(const ContactGeometry& g) const override { return law_.max_stiffness(g); }
+
+  ContactHistoryState export_history(const NeighborList& list) const override {
+    constexpr std::size_t nv = History::value_count;
+    ContactHistoryState h;
+    h.value_names = History::value_names();
+    std::array<double, (nv > 0 ? nv : 1)> buffer{};
+    double* values = buffer.data();
+    for (Index i = 0; i + 1 < list.row_start.size(); ++i)
+      for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p)
+        if (p < pair_touching_.size() && pair_touching_[p]) {
+          h.pairs.push_back({i, list.partner[p]});
+          pair_history_[p].to_values(values);
+          h.pair_values.insert(h.pair_values.end(), values, values + nv);
+        }
+    for (std::size_t w = 0; w < wall_touching_.size(); ++w)
+      for (std::size_t i = 0; i < wall_touching_[w].size(); ++i)
+        if (wall_touching_[w][i]) {
+          h.wall_contacts.push_back({static_cast<Index>(w), static_cast<Index>(i)});
+          wall_history_[w][i].to_values(values);
+          h.wall_values.insert(h.wall_values.end(), values, values + nv);
+        }
+    return h;
+  }
+
+  NeighborList import_history(const ContactHistoryState& h, std::size_t spheres, std::size_t walls) override {
+    constexpr std::size_t nv = History::value_count;
+    const auto names = History::value_names();
+    if (h.value_names != names) {
+      std::string want, got;
+      for (const auto& n : names) want += (want.empty() ? "" : ", ") + n;
+      for (const auto& n : h.value_names) got += (got.empty() ? "" : ", ") + n;
+      throw InputError("contacts.value_names", "the history holds [" + got +
+                                                   "] but this contact law needs [" + want +
+                                                   "]: it was written with another contact law");
+    }
+    if (h.pair_values.size() != h.pairs.size() * nv || h.wall_values.size() != h.wall_contacts.size() * nv)
+      throw InputError("contacts", "the number of history values does not match the number of contacts");
+    std::vector<std::size_t> order(h.pairs.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const auto [i, j] = h.pairs[k];
+      if (!(i < j && j < spheres)) throw InputError("contacts.pairs", "sphere indices out of range");
+      order[k] = k;
+    }
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return h.pairs[a] < h.pairs[b]; });
+    NeighborList translated;
+    translated.row_start.assign(spheres + 1, 0);
+    std::vector<History> history;
+    history.reserve(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const auto [i, j] = h.pairs[order[k]];
+      if (k > 0 && h.pairs[order[k - 1]] == h.pairs[order[k]])
+        throw InputError("contacts.pairs", "a pair is listed twice");
+      ++translated.row_start[i + 1];
+      translated.partner.push_back(j);
+      history.push_back(History::from_values(h.pair_values.data() + order[k] * nv));
+    }
+    for (std::size_t i = 0; i < spheres; ++i) translated.row_start[i + 1] += translated.row_start[i];
+    pair_history_ = std::move(history);
+    pair_touching_.assign(pair_history_.size(), 1);
+    // Fresh wall slots: untouched ones hold the empty history, as after a separation.
+    wall_history_.clear();
+    wall_touching_.clear();
+    wall_force_.clear();
+    resize(spheres, walls);
+    for (std::size_t k = 0; k < h.wall_contacts.size(); ++k) {
+      const auto [w, i] = h.wall_contacts[k];
+      if (!(w < walls && i < spheres))
+        throw InputError("contacts.wall_contacts", "wall or sphere index out of range");
+      wall_history_[w][i] = History::from_values(h.wall_values.data() + k * nv);
+      wall_touching_[w][i] = 1;
+    }
+    return translated;
+  }
   std::unique_ptr<ContactEngineBase> clone() const override { return std::make_unique<ContactEngine>(*this); }
 
   ContactStats compute(const NeighborList& list, const std::vector<std::uint32_t>& near_walls, Spheres& s,

@@ -160,6 +160,16 @@ void World::guard_time_step(double relative_overlap) const {
   throw InputError("time_step", s.str());
 }
 
+void World::guard_overlaps() const {
+  if (stats_.max_relative_overlap > settings_.max_overlap) {
+    std::ostringstream s;
+    s << "a contact overlaps by " << stats_.max_relative_overlap
+      << " of the sphere radius at t = " << seconds(time_) << " (limit " << settings_.max_overlap
+      << "): bodies were placed overlapping each other or outside a wall, or the loading is far too fast";
+    throw std::runtime_error(s.str());
+  }
+}
+
 void World::prepare() {
   engine_->resize(spheres_.size(), walls_.size());
   guard_time_step(settings_.reference_overlap);
@@ -167,6 +177,7 @@ void World::prepare() {
   // A zero step: forces of the current state without advancing the incremental springs, so
   // that re-preparing (after adding a wall, say) does not count a displacement twice.
   compute_forces(0.0);
+  guard_overlaps();
   ready_ = true;
 }
 
@@ -214,7 +225,7 @@ void World::rebuild(bool reorder) {
   wall_anchor_.clear();
   for (const auto& w : walls_) wall_anchor_.push_back(anchor(w));
   ++list_builds_;
-  // Overlaps beyond the reference mean the contacts are stiffer than the start-up check assumed.
+  guard_overlaps();
   if (stats_.max_relative_overlap > settings_.reference_overlap) guard_time_step(stats_.max_relative_overlap);
 }
 
@@ -317,6 +328,84 @@ void World::step() {
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
     bodies_.angular_velocity[b] = body_angular_velocity(b);
   }
+}
+
+WorldState World::state() const {
+  WorldState s;
+  s.settings = settings_;
+  s.templates = templates_;
+  s.bodies = bodies_;
+  s.spheres = spheres_;
+  s.walls = walls_;
+  s.stats = stats_;
+  s.time = time_;
+  s.steps = steps_;
+  s.list_builds = list_builds_;
+  s.ready = ready_;
+  s.contacts = engine_->export_history(list_);
+  return s;
+}
+
+World World::restore(ContactModel model, WorldState s) {
+  World w(std::move(model), s.settings);
+  w.templates_ = std::move(s.templates);
+  Bodies& b = s.bodies;
+  const std::size_t nb = b.position.size();
+  if (b.orientation.size() != nb || b.velocity.size() != nb || b.angular_momentum.size() != nb ||
+      b.angular_velocity.size() != nb || b.force.size() != nb || b.torque.size() != nb || b.id.size() != nb ||
+      b.template_id.size() != nb)
+    throw InputError("bodies", "the body arrays differ in length");
+  // Properties from the templates, exactly as add_body makes them.
+  Bodies& o = w.bodies_;
+  Spheres& sp = w.spheres_;
+  for (std::size_t k = 0; k < nb; ++k) {
+    if (b.template_id[k] >= w.templates_.size())
+      throw InputError("bodies.template_id", "no such body template");
+    const BodyTemplate& t = w.templates_[b.template_id[k]];
+    o.mass.push_back(t.mass);
+    o.principal_inertia.push_back(t.principal_inertia);
+    const Vec3& inertia = t.principal_inertia;
+    o.centred_sphere.push_back(t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() &&
+                               inertia.x() == inertia.y() && inertia.y() == inertia.z());
+    for (const auto& cs : t.spheres) {
+      sp.body.push_back(static_cast<Index>(k));
+      sp.offset.push_back(cs.offset);
+      sp.radius.push_back(cs.radius);
+      sp.body_mass.push_back(t.mass);
+    }
+    o.first_sphere.push_back(static_cast<Index>(sp.body.size()));
+  }
+  o.position = std::move(b.position);
+  o.orientation = std::move(b.orientation);
+  o.velocity = std::move(b.velocity);
+  o.angular_momentum = std::move(b.angular_momentum);
+  o.id = std::move(b.id);
+  o.template_id = std::move(b.template_id);
+  o.angular_velocity = std::move(b.angular_velocity);
+  o.force = std::move(b.force);
+  o.torque = std::move(b.torque);
+  const Spheres& ss = s.spheres;
+  const std::size_t ns = sp.body.size();
+  if (ss.position.size() != ns || ss.velocity.size() != ns || ss.omega.size() != ns ||
+      ss.force.size() != ns || ss.torque.size() != ns)
+    throw InputError("spheres", "the sphere arrays do not match the bodies' templates");
+  sp.position = ss.position;
+  sp.velocity = ss.velocity;
+  sp.omega = ss.omega;
+  sp.force = ss.force;
+  sp.torque = ss.torque;
+  w.walls_ = std::move(s.walls);
+  w.stats_ = s.stats;
+  w.time_ = s.time;
+  w.steps_ = s.steps;
+  // A fresh list from the restored positions, carrying the imported history: results do not
+  // depend on when the list was built (see tests/system/test_determinism.cpp).
+  w.list_ = w.engine_->import_history(s.contacts, ns, w.walls_.size());
+  if (s.ready) w.guard_time_step(w.settings_.reference_overlap);
+  w.rebuild(false);
+  w.list_builds_ = s.list_builds; // the restore's own build is not part of the run
+  w.ready_ = s.ready;
+  return w;
 }
 
 void World::run(std::uint64_t steps) {

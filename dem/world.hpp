@@ -31,6 +31,9 @@ struct WorldSettings {
   // overlap of `reference_overlap` * the smallest radius (or the largest overlap seen).
   double safe_fraction = 0.3;
   double reference_overlap = 0.1;
+  // A contact overlapping more than this fraction of the smaller radius ends the run with an
+  // error: such overlaps come from bodies placed inside each other or outside a wall.
+  double max_overlap = 0.5;
   // Loops over fewer items run on one thread: waking a thread team costs more than such small
   // work, and far more when the machine is oversubscribed. Results never depend on it.
   std::int64_t parallel_threshold = 2048;
@@ -47,6 +50,24 @@ struct TimeStepCheck {
   double stiffness;      // N/m, k used
   double effective_mass; // kg, m* used
   double overlap;        // m, overlap at which k was evaluated
+};
+
+/// Everything that determines how a World continues, for checkpoints (dem/io/checkpoint.hpp).
+/// Of `bodies`, only the state, angular_velocity, force, torque, id and template_id are read
+/// back by World::restore; of `spheres`, position, velocity, omega, force and torque. The rest
+/// (masses, inertias, sphere offsets and radii) follows from the templates.
+struct WorldState {
+  WorldSettings settings;
+  std::vector<BodyTemplate> templates;
+  Bodies bodies;
+  Spheres spheres;
+  std::vector<Wall> walls;
+  ContactStats stats;
+  double time = 0; // s
+  std::uint64_t steps = 0;
+  std::uint64_t list_builds = 0;
+  bool ready = false; // forces consistent with the state (false: the next step prepares)
+  ContactHistoryState contacts;
 };
 
 class World {
@@ -92,6 +113,14 @@ public:
   /// The time-step check at an overlap of `relative_overlap` times the smallest radius.
   TimeStepCheck check_time_step(double relative_overlap) const;
 
+  /// The complete state, contact history included, in the bodies' current memory order.
+  WorldState state() const;
+  /// A World that continues exactly as the one whose state() `s` is (bitwise, for any thread
+  /// count), given the same contact model. Forces are taken from `s`, not recomputed: a
+  /// recomputation would advance nothing but could differ in the incremental springs. Throws
+  /// InputError if `s` is inconsistent or its history was written by another contact law.
+  static World restore(ContactModel model, WorldState s);
+
 private:
   void prepare();
   void rebuild(bool reorder);
@@ -101,6 +130,7 @@ private:
   void update_spheres(std::size_t body);
   Vec3 body_angular_velocity(std::size_t body) const;
   void guard_time_step(double relative_overlap) const;
+  void guard_overlaps() const;
 
   WorldSettings settings_;
   std::unique_ptr<ContactEngineBase> engine_;

@@ -93,8 +93,7 @@ Bed make_bed(const Workload& w) {
   world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1.0, 10.0}, {0.0, 0.0}));
 
   // Loose random placement (bounding-sphere packing fraction about 0.2), falling at 0.5 m/s.
-  const double body_volume = t.mass / table2_density;
-  const double column = static_cast<double>(bodies) * body_volume / 0.2 / (pi * mould_radius * mould_radius);
+  const double column = loose_column_height(t, bodies, mould_radius, 0.2);
   Rng rng(20261214);
   const auto placed = random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
                                         t, bodies, 0.05 * table2_radius, rng);

@@ -18,7 +18,7 @@ int demo(const Args& args) {
   using namespace dem;
   const auto a = parse_args(args, {"bodies", "time", "threads", "seed"});
   const auto bodies = static_cast<std::size_t>(a.integer("bodies", 1000, 1, 10000000));
-  const double sim_time = a.number("time", 0.05);
+  const double sim_time = a.number("time", 0.5);
   omp_set_num_threads(static_cast<int>(a.integer("threads", omp_get_max_threads(), 1, 1024)));
 
   const double radius = 0.85e-3, density = 4150;
@@ -39,34 +39,41 @@ int demo(const Args& args) {
   world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1, 1}, {0.0, 0.0}));
   Rng rng(static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1L << 62)));
   const auto& t = world.templates()[tid];
-  const double column =
-      static_cast<double>(bodies) * (t.mass / density) / 0.2 / (pi * mould_radius * mould_radius);
+  const double column = loose_column_height(t, bodies, mould_radius, 0.2);
   for (const auto& pl : random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
                                           t, bodies, 0.05 * radius, rng))
     world.add_body(tid, pl.position, pl.orientation, Vec3(0, 0, -0.5));
 
-  std::printf("demo: %zu paired particles (EEPA, surface energy %.1f J/m^2) raining into a %.0f mm cylinder, "
-              "%.3f s of simulated time at dt = %.2g s\n",
-              world.bodies().size(), p.surface_energy, 2e3 * mould_radius, sim_time, settings.time_step);
+  // Settled: the paper's kinetic-energy criterion (1e-5 J for 10,000 particles), scaled by count.
+  const double settled_energy = 1e-5 * static_cast<double>(world.bodies().size()) / 10000.0;
+  std::printf("demo: %zu paired particles (EEPA, surface energy %.1f J/m^2) rain into a %.0f mm cylinder "
+              "until their kinetic energy is below %.2g J (at most %.2f s of simulated time, dt = %.2g s)\n",
+              world.bodies().size(), p.surface_energy, 2e3 * mould_radius, settled_energy, sim_time,
+              settings.time_step);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto total_steps = static_cast<std::uint64_t>(sim_time / settings.time_step);
-  const std::uint64_t chunk = std::max<std::uint64_t>(1, total_steps / 10);
-  for (std::uint64_t done = 0; done < total_steps;) {
-    const auto n = std::min(chunk, total_steps - done);
+  const auto max_steps = static_cast<std::uint64_t>(sim_time / settings.time_step);
+  const std::uint64_t chunk = 8000; // 0.02 s
+  std::uint64_t done = 0;
+  bool settled = false;
+  while (done < max_steps && !settled) {
+    const auto n = std::min(chunk, max_steps - done);
     world.run(n);
     done += n;
+    settled = world.time() > 0.1 && world.kinetic_energy() < settled_energy;
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  t = %.4f s  kinetic energy %.3e J  coordination number %.2f  base force %.4f N  "
-                "(%.0f steps/s, %.0f s left)\n",
+    std::printf("  t = %.3f s  kinetic energy %.3e J  coordination number %.2f  base load %.4f N  "
+                "(%.0f steps/s, at most %.0f s left)\n",
                 world.time(), world.kinetic_energy(), world.coordination_number(),
-                world.wall(0).load.force.z(), static_cast<double>(done) / el,
-                el / static_cast<double>(done) * static_cast<double>(total_steps - done));
+                -world.wall(0).load.force.z(), static_cast<double>(done) / el,
+                el / static_cast<double>(done) * static_cast<double>(max_steps - done));
     std::fflush(stdout);
   }
   double weight = 0;
   for (double m : world.bodies().mass) weight += m * 9.81;
-  std::printf("done: base carries %.4f N of the %.4f N weight (the mould wall is frictionless)\n",
-              world.wall(0).load.force.z(), weight);
+  std::printf(
+      "%s at t = %.3f s: the base carries %.4f N of the %.4f N weight (the mould wall is frictionless, so "
+      "at rest the two agree)\n",
+      settled ? "settled" : "stopped before settling", world.time(), -world.wall(0).load.force.z(), weight);
   return 0;
 }
 

@@ -10,6 +10,9 @@
 #include "dem/contact/rolling.hpp"
 #include "dem/types.hpp"
 
+#include <string>
+#include <vector>
+
 namespace dem {
 
 struct FrictionCoefficients {
@@ -60,6 +63,24 @@ template <class Normal> struct ContactLaw {
     /// The same contact seen with bodies 1 and 2 exchanged (renumbering can swap them): the
     /// normal histories are symmetric, the tangential spring changes sign.
     History swapped() const { return {normal, tangential.swapped()}; }
+
+    // The history as named doubles (normal values first), for checkpoints.
+    static constexpr std::size_t normal_count = Normal::History::value_names.size();
+    static constexpr std::size_t value_count = normal_count + MindlinTangential::History::value_names.size();
+    static std::vector<std::string> value_names() {
+      std::vector<std::string> names;
+      for (const auto n : Normal::History::value_names) names.push_back("normal." + std::string(n));
+      for (const auto n : MindlinTangential::History::value_names)
+        names.push_back("tangential." + std::string(n));
+      return names;
+    }
+    void to_values(double* out) const {
+      normal.to_values(out);
+      tangential.to_values(out + normal_count);
+    }
+    static History from_values(const double* in) {
+      return {Normal::History::from_values(in), MindlinTangential::History::from_values(in + normal_count)};
+    }
   };
   struct Result {
     Vec3 force;          // N, on body 1

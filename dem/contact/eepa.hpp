@@ -48,6 +48,16 @@ struct EepaHistory {
   double max_overlap = 0;           // m, dmax
   double plastic_overlap_pow_n = 0; // m^n, dp^n = lambda_p dmax^n
   double kadh = 0;                  // N/m^x, adhesive branch coefficient, 0 without adhesion
+
+  // Named values, so that a checkpoint can store them and refuse a file of another law.
+  static constexpr std::array<std::string_view, 3> value_names{"max_overlap", "plastic_overlap_pow_n",
+                                                               "kadh"};
+  void to_values(double* out) const {
+    out[0] = max_overlap;
+    out[1] = plastic_overlap_pow_n;
+    out[2] = kadh;
+  }
+  static EepaHistory from_values(const double* in) { return {in[0], in[1], in[2]}; }
 };
 
 /// Radius of the circle in which the surfaces of two spheres (radius_2 = wall_radius: a sphere

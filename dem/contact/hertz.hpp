@@ -4,7 +4,9 @@
 #include "dem/contact/contact_geometry.hpp"
 #include "dem/contact/damping.hpp"
 
+#include <array>
 #include <cmath>
+#include <string_view>
 
 namespace dem {
 
@@ -12,7 +14,11 @@ struct HertzNormal {
   double effective_youngs_modulus; // Pa, E*
   RestitutionDamping damping;
 
-  struct History {}; // Hertz is elastic: nothing to remember.
+  struct History { // Hertz is elastic: nothing to remember.
+    static constexpr std::array<std::string_view, 0> value_names{};
+    void to_values(double*) const {}
+    static History from_values(const double*) { return {}; }
+  };
 
   /// overlap_rate: d(overlap)/dt (m/s), positive when approaching.
   NormalForce evaluate(const ContactGeometry& g, double overlap_rate) const {

@@ -5,7 +5,9 @@
 #include "dem/contact/damping.hpp"
 #include "dem/types.hpp"
 
+#include <array>
 #include <cmath>
+#include <string_view>
 
 namespace dem {
 
@@ -18,6 +20,13 @@ struct MindlinTangential {
     Vec3 spring_force = Vec3::Zero(); // N, elastic tangential force on body 1
     /// The same contact seen with bodies 1 and 2 exchanged.
     History swapped() const { return {-spring_force}; }
+    // Named values, for checkpoints.
+    static constexpr std::array<std::string_view, 3> value_names{"spring_force_x", "spring_force_y",
+                                                                 "spring_force_z"};
+    void to_values(double* out) const {
+      for (int k = 0; k < 3; ++k) out[k] = spring_force[k];
+    }
+    static History from_values(const double* in) { return {Vec3(in[0], in[1], in[2])}; }
   };
   struct Result {
     Vec3 force; // N, tangential force on body 1

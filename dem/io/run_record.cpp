@@ -3,12 +3,14 @@
 #include "dem/input_error.hpp"
 #include "dem/io/hdf5_file.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -89,6 +91,24 @@ Vec3 wall_position(const Wall& w) {
   if (const auto* p = std::get_if<PlaneWall>(&w.shape)) return p->point;
   const auto& c = std::get<CylinderWall>(w.shape);
   return {c.centre_x, c.centre_y, c.z_min};
+}
+
+/// Memory positions of the bodies in the order of their ids (insertion order): a direct inverse
+/// when the ids are 0..n-1, as World makes them, else a sort.
+std::vector<std::size_t> insertion_order(const Bodies& b) {
+  const std::size_t n = b.size();
+  std::vector<std::size_t> order(n, n);
+  bool permutation = b.id.size() == n;
+  for (std::size_t i = 0; i < n && permutation; ++i) {
+    const Index id = b.id[i];
+    permutation = id < n && order[id] == n;
+    if (permutation) order[id] = i;
+  }
+  if (permutation) return order;
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (b.id.size() == n)
+    std::stable_sort(order.begin(), order.end(), [&](auto x, auto y) { return b.id[x] < b.id[y]; });
+  return order;
 }
 
 std::int32_t as_int32(Index v, const std::string& file, const char* what) {
@@ -273,36 +293,63 @@ struct RunRecord::Impl {
     const Bodies& b = world.bodies();
     const Spheres& s = world.spheres();
     const std::size_t n = b.size(), m = s.size();
-    // Flattened copies: a few microseconds for 20,000 spheres, and no reliance on Eigen's layout.
-    std::vector<double> v3(3 * std::max(n, m)), q(4 * n);
-    auto put3 = [&](const char* dataset, const std::vector<Vec3>& src, const char* unit) {
-      for (std::size_t i = 0; i < src.size(); ++i)
-        for (int k = 0; k < 3; ++k) v3[3 * i + k] = src[i][k];
-      g.write_dataset(dataset, std::span<const double>(v3.data(), 3 * src.size()), 3)
+    // Rows in insertion order, not the kernel's memory order (which it re-sorts by position
+    // during a run): row i is the same body in every snapshot, and a sphere's rows follow.
+    const std::vector<std::size_t> order = insertion_order(b);
+    std::vector<std::size_t> sphere_order;
+    sphere_order.reserve(m);
+    for (std::size_t bi : order)
+      for (Index si = b.first_sphere[bi]; si < b.first_sphere[bi + 1]; ++si) sphere_order.push_back(si);
+
+    // Flattened copies: microseconds for 20,000 spheres, and no reliance on Eigen's layout.
+    std::vector<double> v(4 * std::max(n, m));
+    auto put = [&](const char* dataset, const std::vector<std::size_t>& which, auto&& row, int columns,
+                   const char* unit) {
+      for (std::size_t i = 0; i < which.size(); ++i) row(which[i], &v[columns * i]);
+      g.write_dataset(dataset, std::span<const double>(v.data(), columns * which.size()),
+                      static_cast<std::size_t>(columns))
           .set_attribute("unit", unit);
     };
-    put3("body_position", b.position, "m");
-    for (std::size_t i = 0; i < n; ++i) {
-      const Quat& r = b.orientation[i];
-      q[4 * i] = r.w();
-      q[4 * i + 1] = r.x();
-      q[4 * i + 2] = r.y();
-      q[4 * i + 3] = r.z();
-    }
-    g.write_dataset("body_orientation", std::span<const double>(q), 4).set_attribute("unit", "1");
-    put3("body_velocity", b.velocity, "m/s");
-    put3("body_angular_velocity", b.angular_velocity, "rad/s");
-    std::vector<std::int32_t> ids(std::max(n, m));
-    for (std::size_t i = 0; i < n; ++i) ids[i] = as_int32(b.template_id[i], path, "body_template");
-    g.write_dataset("body_template", std::span<const std::int32_t>(ids.data(), n)).set_attribute("unit", "1");
+    auto vec3 = [](const std::vector<Vec3>& src) {
+      return [&src](std::size_t i, double* out) {
+        for (int k = 0; k < 3; ++k) out[k] = src[i][k];
+      };
+    };
+    put("body_position", order, vec3(b.position), 3, "m");
+    put(
+        "body_orientation", order,
+        [&](std::size_t i, double* out) {
+          const Quat& r = b.orientation[i];
+          out[0] = r.w();
+          out[1] = r.x();
+          out[2] = r.y();
+          out[3] = r.z();
+        },
+        4, "1");
+    put("body_velocity", order, vec3(b.velocity), 3, "m/s");
+    put("body_angular_velocity", order, vec3(b.angular_velocity), 3, "rad/s");
+    std::vector<std::int32_t> ints(std::max(n, m));
+    auto put_ints = [&](const char* dataset, std::size_t count, const char* unit) {
+      g.write_dataset(dataset, std::span<const std::int32_t>(ints.data(), count)).set_attribute("unit", unit);
+    };
+    for (std::size_t k = 0; k < n; ++k) ints[k] = as_int32(b.template_id[order[k]], path, "body_template");
+    put_ints("body_template", n, "1");
+    for (std::size_t k = 0; k < n; ++k) ints[k] = as_int32(b.id[order[k]], path, "body_id");
+    put_ints("body_id", n, "1");
 
-    put3("sphere_position", s.position, "m");
-    g.write_dataset("sphere_radius", std::span<const double>(s.radius)).set_attribute("unit", "m");
-    for (std::size_t i = 0; i < m; ++i) ids[i] = as_int32(s.body[i], path, "sphere_body");
-    g.write_dataset("sphere_body", std::span<const std::int32_t>(ids.data(), m)).set_attribute("unit", "1");
-    std::vector<double> speed(m);
-    for (std::size_t i = 0; i < m; ++i) speed[i] = s.velocity[i].norm();
-    g.write_dataset("sphere_speed", std::span<const double>(speed)).set_attribute("unit", "m/s");
+    put("sphere_position", sphere_order, vec3(s.position), 3, "m");
+    put(
+        "sphere_radius", sphere_order, [&](std::size_t i, double* out) { *out = s.radius[i]; }, 1, "m");
+    put(
+        "sphere_speed", sphere_order, [&](std::size_t i, double* out) { *out = s.velocity[i].norm(); }, 1,
+        "m/s");
+    {
+      std::size_t row = 0;
+      for (std::size_t k = 0; k < n; ++k)
+        for (Index si = b.first_sphere[order[k]]; si < b.first_sphere[order[k] + 1]; ++si)
+          ints[row++] = static_cast<std::int32_t>(k); // < n, which as_int32 checked above
+      put_ints("sphere_body", m, "1");
+    }
 
     last_snapshot_step = world.step_count();
     flush();

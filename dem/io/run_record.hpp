@@ -26,14 +26,17 @@
 //       band_pressure        (n)     Pa, cylinders only: mean radial pressure on the band
 //   /snapshots/<000000, 000001...>   written by snapshot() (and by sample() if snapshot_interval > 0)
 //       attributes: time (s), step (World::step_count(), as a double)
+//     Rows are in the bodies' insertion order (Bodies::id), whatever order the kernel keeps them
+//     in memory: body row i is the same body in every snapshot; its spheres follow in order.
 //     body_position          (N, 3)  m, centre of mass
 //     body_orientation       (N, 4)  1, unit quaternion w, x, y, z (body frame -> world frame)
 //     body_velocity          (N, 3)  m/s
 //     body_angular_velocity  (N, 3)  rad/s, world frame
 //     body_template          (N)     1, int32: index of the BodyTemplate
+//     body_id                (N)     1, int32: Bodies::id (equal to the row while no body is removed)
 //     sphere_position        (M, 3)  m
 //     sphere_radius          (M)     m
-//     sphere_body            (M)     1, int32: owning body
+//     sphere_body            (M)     1, int32: row of the owning body in this snapshot
 //     sphere_speed           (M)     m/s, magnitude of the sphere centre velocity (for colouring)
 //
 // Wall group names are Wall::name with '/' replaced by '_' (HDF5's path separator); an empty,
@@ -64,7 +67,7 @@ struct RunRecordOptions {
   double sample_interval = 1e-3; // s simulated between time-series rows; 0: every sample() call
   double snapshot_interval = 0;  // s simulated between snapshots taken by sample(); 0: none
   double flush_interval = 5;     // s of wall time between flushes at most (checked at samples)
-  std::size_t chunk_rows = 1024; // rows per HDF5 chunk and per buffered write
+  std::size_t chunk_rows = 1024; // rows per HDF5 chunk; flushed at the latest when this many are pending
   bool overwrite = true;         // replace an existing file, else refuse
   std::string calidem_version;   // empty: the version this library was built as
 };

@@ -112,6 +112,14 @@ TEST_CASE("a time step above the safe limit is refused with advice") {
   CHECK_THROWS_AS(World(ContactModel{eepa(1e5, 4e6, 8.0), {0.5, 0.005}}, settings(-1.0)), InputError);
 }
 
+TEST_CASE("a body placed outside a wall is refused, not integrated into nonsense") {
+  World w(ContactModel{hertz_mindlin(0.5), {0.5, 0.0}}, settings(1e-6));
+  w.add_template(make_sphere(1e-3, 2500));
+  w.add_wall(cylinder_wall("mould", {0, 0, 5e-3, -1, 1}, {0.0, 0.0}));
+  w.add_body(0, Vec3(5.5e-3, 0, 0)); // centre beyond the cylinder wall
+  CHECK_THROWS_WITH_AS(w.step(), doctest::Contains("outside a wall"), std::runtime_error);
+}
+
 TEST_CASE("a body leaving the domain stops the run with an error") {
   WorldSettings s = settings(1e-5);
   s.domain_min = Vec3::Constant(-0.01);

@@ -46,7 +46,9 @@ struct TempDir {
 
 /// 50 Hertz-Mindlin spheres above a frictional base inside a frictionless 5 mm cylinder.
 World falling_bed() {
-  World w(ContactModel{hertz_mindlin(0.5), {0.5, 0.0}}, settings(2.5e-6, Vec3(0, 0, -9.81)));
+  WorldSettings ws = settings(2.5e-6, Vec3(0, 0, -9.81));
+  ws.reorder_interval = 1000; // bodies are re-sorted in memory during the run: records must not care
+  World w(ContactModel{hertz_mindlin(0.5), {0.5, 0.0}}, ws);
   const Index t = w.add_template(make_sphere(0.85e-3, 4150));
   w.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {0.5, 0.0}));
   Wall mould = cylinder_wall("mould", {0, 0, 5e-3, -1e-3, 2e-2}, {0.0, 0.0});
@@ -58,12 +60,6 @@ World falling_bed() {
     w.add_body(t, p.position, p.orientation, Vec3(0, 0, -0.3));
   REQUIRE(w.bodies().size() == 50);
   return w;
-}
-
-std::vector<double> flat(const std::vector<Vec3>& v) {
-  std::vector<double> out;
-  for (const Vec3& x : v) out.insert(out.end(), {x.x(), x.y(), x.z()});
-  return out;
 }
 
 template <class T> bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
@@ -231,28 +227,42 @@ TEST_CASE("run record: samples at the interval, the World's values exactly, snap
     const Hdf5Group g = snaps.open_group(names[last_snapshot]);
     CHECK(g.double_attribute("time") == snapshot_times.back());
     CHECK(g.double_attribute("step") == steps);
-    std::vector<double> q;
-    std::vector<std::int32_t> tmpl, owner;
-    std::vector<double> speed;
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      q.insert(q.end(),
-               {b.orientation[i].w(), b.orientation[i].x(), b.orientation[i].y(), b.orientation[i].z()});
+    // The record lists bodies in insertion order; the kernel has re-sorted them in memory.
+    std::vector<std::size_t> order(b.size());
+    for (std::size_t i = 0; i < b.size(); ++i) order[b.id[i]] = i;
+    std::vector<double> x, q, v, omega, sx, radius, speed;
+    std::vector<std::int32_t> tmpl, id, owner;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const std::size_t i = order[k];
+      const Quat& r = b.orientation[i];
+      x.insert(x.end(), {b.position[i].x(), b.position[i].y(), b.position[i].z()});
+      q.insert(q.end(), {r.w(), r.x(), r.y(), r.z()});
+      v.insert(v.end(), {b.velocity[i].x(), b.velocity[i].y(), b.velocity[i].z()});
+      const Vec3& w_i = b.angular_velocity[i];
+      omega.insert(omega.end(), {w_i.x(), w_i.y(), w_i.z()});
       tmpl.push_back(static_cast<std::int32_t>(b.template_id[i]));
+      id.push_back(static_cast<std::int32_t>(b.id[i]));
+      for (Index j = b.first_sphere[i]; j < b.first_sphere[i + 1]; ++j) {
+        sx.insert(sx.end(), {s.position[j].x(), s.position[j].y(), s.position[j].z()});
+        radius.push_back(s.radius[j]);
+        speed.push_back(s.velocity[j].norm());
+        owner.push_back(static_cast<std::int32_t>(k));
+      }
     }
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      owner.push_back(static_cast<std::int32_t>(s.body[i]));
-      speed.push_back(s.velocity[i].norm());
-    }
-    CHECK(same_bits(g.open_dataset("body_position").read<double>(), flat(b.position)));
-    CHECK(g.open_dataset("body_position").shape() == std::vector<std::size_t>{50, 3});
+    bool reordered = false;
+    for (std::size_t i = 0; i < b.size(); ++i) reordered = reordered || b.id[i] != i;
+    CHECK(reordered); // the kernel did re-sort the bodies, so the permutation was exercised
+    CHECK(same_bits(g.open_dataset("body_position").read<double>(), x));
     CHECK(same_bits(g.open_dataset("body_orientation").read<double>(), q));
-    CHECK(same_bits(g.open_dataset("body_velocity").read<double>(), flat(b.velocity)));
-    CHECK(same_bits(g.open_dataset("body_angular_velocity").read<double>(), flat(b.angular_velocity)));
+    CHECK(same_bits(g.open_dataset("body_velocity").read<double>(), v));
+    CHECK(same_bits(g.open_dataset("body_angular_velocity").read<double>(), omega));
     CHECK(same_bits(g.open_dataset("body_template").read<std::int32_t>(), tmpl));
-    CHECK(same_bits(g.open_dataset("sphere_position").read<double>(), flat(s.position)));
-    CHECK(same_bits(g.open_dataset("sphere_radius").read<double>(), s.radius));
+    CHECK(same_bits(g.open_dataset("body_id").read<std::int32_t>(), id));
+    CHECK(same_bits(g.open_dataset("sphere_position").read<double>(), sx));
+    CHECK(same_bits(g.open_dataset("sphere_radius").read<double>(), radius));
     CHECK(same_bits(g.open_dataset("sphere_body").read<std::int32_t>(), owner));
     CHECK(same_bits(g.open_dataset("sphere_speed").read<double>(), speed));
+    CHECK(g.open_dataset("body_position").shape() == std::vector<std::size_t>{50, 3});
     CHECK(g.open_dataset("sphere_speed").string_attribute("unit") == "m/s");
   }
 
