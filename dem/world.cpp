@@ -20,6 +20,13 @@ std::string seconds(double t) {
   return s.str();
 }
 
+/// A single sphere at the centre of mass: the step's fast path (omega = L / I, no frame rotations).
+bool is_centred_sphere(const BodyTemplate& t) {
+  const Vec3& inertia = t.principal_inertia;
+  return t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() && inertia.x() == inertia.y() &&
+         inertia.y() == inertia.z();
+}
+
 } // namespace
 
 World::World(ContactModel model, WorldSettings settings) : settings_(settings) {
@@ -83,9 +90,7 @@ Index World::add_body(Index template_id, const Vec3& position, const Quat& orien
     spheres_.torque.push_back(Vec3::Zero());
   }
   bodies_.first_sphere.push_back(static_cast<Index>(spheres_.size()));
-  const Vec3& inertia = t.principal_inertia;
-  bodies_.centred_sphere.push_back(t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() &&
-                                   inertia.x() == inertia.y() && inertia.y() == inertia.z());
+  bodies_.centred_sphere.push_back(is_centred_sphere(t));
   update_spheres(b);
   ready_ = false;
   return b;
@@ -364,9 +369,7 @@ World World::restore(ContactModel model, WorldState s) {
     const BodyTemplate& t = w.templates_[b.template_id[k]];
     o.mass.push_back(t.mass);
     o.principal_inertia.push_back(t.principal_inertia);
-    const Vec3& inertia = t.principal_inertia;
-    o.centred_sphere.push_back(t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() &&
-                               inertia.x() == inertia.y() && inertia.y() == inertia.z());
+    o.centred_sphere.push_back(is_centred_sphere(t));
     for (const auto& cs : t.spheres) {
       sp.body.push_back(static_cast<Index>(k));
       sp.offset.push_back(cs.offset);

@@ -1,8 +1,10 @@
-// Cost of the simulation records: the wall time of one snapshot of 20,000 spheres and of one
-// time-series sample. Prints the figures and asserts nothing (timings depend on the machine).
+// Cost of the simulation records: the wall time of one snapshot of 20,000 spheres, of one
+// checkpoint of 20,000 spheres in contact, and of one time-series sample. Prints the figures and asserts
+// nothing (timings depend on the machine).
 //
 //   calidem_bench_records [DIR]   DIR: keep the files written there (with an XDMF view of them)
 #include "dem/contact/material.hpp"
+#include "dem/io/checkpoint.hpp"
 #include "dem/io/run_record.hpp"
 #include "dem/io/xdmf.hpp"
 
@@ -130,6 +132,35 @@ int main(int argc, char** argv) {
     for (int i = 0; i < calls; ++i) taken += record.sample(small);
     std::printf("sample() call between samples: %.2f ns (%d taken)\n", 1e9 * seconds_since(t0) / calls,
                 taken);
+  }
+
+  {
+    // A checkpoint of 20,000 spheres in contact: a lattice at a pitch of 1.98 r, so that every
+    // sphere touches its 6 neighbours and the contact history (about 60,000 pairs) is stored too.
+    World packed = make_world();
+    const Index ts = packed.add_template(make_sphere(r, 4150));
+    const double tight = 1.98 * r;
+    for (int i = 0; packed.bodies().size() < 20000; ++i)
+      packed.add_body(ts, Vec3((i % side - side / 2) * tight, (i / side % side - side / 2) * tight,
+                               (i / (side * side) + 1) * tight));
+    packed.step();
+    const std::string file = (dir / "checkpoint.h5").string();
+    std::vector<double> save, load;
+    for (int k = 0; k < 5; ++k) {
+      auto t1 = Clock::now();
+      save_checkpoint(packed, file, "{}");
+      save.push_back(seconds_since(t1));
+      t1 = Clock::now();
+      const Restored back = load_checkpoint(file, ContactModel{hertz_mindlin(), {0.5, 0.0}});
+      load.push_back(seconds_since(t1));
+    }
+    std::sort(save.begin(), save.end());
+    std::sort(load.begin(), load.end());
+    std::printf(
+        "checkpoint of %zu spheres with %zu contacts (%.1f MB): save median %.1f ms (incl. temp file and "
+        "rename), load median %.1f ms\n",
+        packed.spheres().size(), packed.contact_stats().sphere_contacts,
+        static_cast<double>(fs::file_size(file)) / 1e6, 1e3 * save[2], 1e3 * load[2]);
   }
 
   if (!keep)
