@@ -3,7 +3,7 @@
 // every validation rule rejects a small bad file with a message naming the file and the field.
 #include "calibration/data/lab_data.hpp"
 #include "dem/input_error.hpp"
-#include "temp_files.hpp"
+#include "tests/temp_dir.hpp"
 
 #include <doctest/doctest.h>
 

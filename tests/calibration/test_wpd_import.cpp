@@ -4,7 +4,7 @@
 #include "calibration/data/lab_data.hpp"
 #include "calibration/data/wpd_import.hpp"
 #include "dem/input_error.hpp"
-#include "temp_files.hpp"
+#include "tests/temp_dir.hpp"
 
 #include <doctest/doctest.h>
 

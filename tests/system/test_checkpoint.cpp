@@ -1,6 +1,7 @@
 // Checkpoints: a run stopped, saved, loaded and continued gives the same bytes as one that never
 // stopped; a checkpoint survives a writer killed mid-write; damaged or foreign files are refused.
 #include "tests/system/world_fixtures.hpp"
+#include "tests/temp_dir.hpp"
 
 #include "dem/input_error.hpp"
 #include "dem/insertion.hpp"
@@ -24,50 +25,9 @@ using namespace dem::io;
 using namespace testing_worlds;
 namespace fs = std::filesystem;
 
+using calidem::test::TempDir;
+
 namespace {
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() /
-           ("calidem_checkpoint_" + std::to_string(::getpid()) + "_" + std::to_string(rd()) + "_" +
-            std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-std::vector<double> state_bytes(const World& w) {
-  std::vector<double> out;
-  const Bodies& b = w.bodies();
-  for (std::size_t i = 0; i < b.size(); ++i) {
-    for (int k = 0; k < 3; ++k) {
-      out.push_back(b.position[i][k]);
-      out.push_back(b.velocity[i][k]);
-      out.push_back(b.angular_momentum[i][k]);
-      out.push_back(b.angular_velocity[i][k]);
-      out.push_back(b.force[i][k]);
-      out.push_back(b.torque[i][k]);
-    }
-    out.insert(out.end(), b.orientation[i].coeffs().data(), b.orientation[i].coeffs().data() + 4);
-    out.push_back(static_cast<double>(b.id[i]));
-  }
-  for (const auto& wall : w.walls()) {
-    for (int k = 0; k < 3; ++k) out.push_back(wall.load.force[k]);
-    out.push_back(wall.load.band_radial_force);
-  }
-  out.push_back(w.time());
-  return out;
-}
-
-bool same_bytes(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
 
 template <class T> bool same_array(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);

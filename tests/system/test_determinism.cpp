@@ -15,23 +15,6 @@ using namespace testing_worlds;
 
 namespace {
 
-std::vector<double> state_bytes(const World& w) {
-  std::vector<double> out;
-  const Bodies& b = w.bodies();
-  for (std::size_t i = 0; i < b.size(); ++i) {
-    for (int k = 0; k < 3; ++k) {
-      out.push_back(b.position[i][k]);
-      out.push_back(b.velocity[i][k]);
-      out.push_back(b.angular_momentum[i][k]);
-      out.push_back(b.force[i][k]);
-    }
-    out.insert(out.end(), b.orientation[i].coeffs().data(), b.orientation[i].coeffs().data() + 4);
-  }
-  for (const auto& wall : w.walls())
-    for (int k = 0; k < 3; ++k) out.push_back(wall.load.force[k]);
-  return out;
-}
-
 /// 150 adhesive paired particles raining into an 8 mm cylinder onto a frictional base.
 std::vector<double> settle_small_bed(int threads, double skin, int* builds = nullptr) {
   omp_set_num_threads(threads);
@@ -51,10 +34,6 @@ std::vector<double> settle_small_bed(int threads, double skin, int* builds = nul
   const int max_threads = omp_get_num_procs();
   omp_set_num_threads(max_threads);
   return state_bytes(w);
-}
-
-bool same_bytes(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 } // namespace

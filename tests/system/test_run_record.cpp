@@ -2,6 +2,7 @@
 // it. The record must hold exactly the samples due, the World's values bit for bit, snapshots
 // that round-trip every field, a file readable after any flush, and an XDMF view of it all.
 #include "tests/system/world_fixtures.hpp"
+#include "tests/temp_dir.hpp"
 
 #include "dem/insertion.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -26,23 +27,9 @@ using namespace dem::io;
 using namespace testing_worlds;
 namespace fs = std::filesystem;
 
-namespace {
+using calidem::test::TempDir;
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() /
-           ("calidem_record_" + std::to_string(::getpid()) + "_" + std::to_string(rd()) + "_" +
-            std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
+namespace {
 
 /// 50 Hertz-Mindlin spheres above a frictional base inside a frictionless 5 mm cylinder.
 World falling_bed() {

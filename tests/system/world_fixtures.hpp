@@ -3,6 +3,9 @@
 #include "dem/contact/material.hpp"
 #include "dem/world.hpp"
 
+#include <cstring>
+#include <vector>
+
 namespace testing_worlds {
 
 using namespace dem;
@@ -28,6 +31,34 @@ inline WorldSettings settings(double dt, const Vec3& gravity = Vec3::Zero()) {
   s.time_step = dt;
   s.gravity = gravity;
   return s;
+}
+
+/// The state that must be identical between two runs that should agree bitwise.
+inline std::vector<double> state_bytes(const World& w) {
+  std::vector<double> out;
+  const Bodies& b = w.bodies();
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      out.push_back(b.position[i][k]);
+      out.push_back(b.velocity[i][k]);
+      out.push_back(b.angular_momentum[i][k]);
+      out.push_back(b.angular_velocity[i][k]);
+      out.push_back(b.force[i][k]);
+      out.push_back(b.torque[i][k]);
+    }
+    out.insert(out.end(), b.orientation[i].coeffs().data(), b.orientation[i].coeffs().data() + 4);
+    out.push_back(static_cast<double>(b.id[i]));
+  }
+  for (const auto& wall : w.walls()) {
+    for (int k = 0; k < 3; ++k) out.push_back(wall.load.force[k]);
+    out.push_back(wall.load.band_radial_force);
+  }
+  out.push_back(w.time());
+  return out;
+}
+
+inline bool same_bytes(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
 } // namespace testing_worlds

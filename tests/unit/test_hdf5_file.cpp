@@ -1,6 +1,7 @@
 // The HDF5 layer: every dataset and attribute kind round-trips bit for bit, and every failure
 // is an exception that names the file and the object (never a crash or a message on stderr).
 #include "dem/io/hdf5_file.hpp"
+#include "tests/temp_dir.hpp"
 
 #include <doctest/doctest.h>
 #include <hdf5.h>
@@ -19,24 +20,9 @@
 using namespace dem::io;
 namespace fs = std::filesystem;
 
-namespace {
+using calidem::test::TempDir;
 
-/// A fresh folder under the system temp dir, removed with everything in it at the end.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() /
-           ("calidem_hdf5_" + std::to_string(::getpid()) + "_" + std::to_string(rd()) + "_" +
-            std::to_string(std::chrono::steady_clock::now().time_since_epoch().count()));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
+namespace {
 
 template <class T> bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);

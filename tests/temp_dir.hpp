@@ -28,6 +28,7 @@ public:
   TempDir& operator=(const TempDir&) = delete;
 
   std::string path(const std::string& name) const { return (path_ / name).string(); }
+  std::string file(const std::string& name) const { return path(name); }
 
   /// Writes `text` to a file in the folder and returns its path.
   std::string write(const std::string& name, const std::string& text) const {
