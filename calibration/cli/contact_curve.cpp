@@ -6,6 +6,7 @@
 #include "dem/contact/contact_geometry.hpp"
 #include "dem/contact/eepa.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/text_file.hpp"
 #include "dem/param_fields.hpp"
 
 #include <array>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -50,17 +52,12 @@ struct CurveInput {
   SphereRadii radii;
 };
 
-std::ifstream open_input(const std::string& file) {
-  // A directory opens as a stream on Linux and only fails on the first read, with a less clear message.
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) throw dem::InputError(file, "is a directory, expected a file");
-  std::ifstream in(file);
-  if (!in) throw dem::InputError(file, "cannot open file");
-  return in;
+std::istringstream open_input(const std::string& file) {
+  return std::istringstream(dem::io::read_text_file(file));
 }
 
 CurveInput read_params(const std::string& file) {
-  std::ifstream in = open_input(file);
+  std::istringstream in = open_input(file);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
@@ -94,7 +91,7 @@ std::string_view trim(std::string_view s) {
 }
 
 std::vector<double> read_overlaps(const std::string& file) {
-  std::ifstream in = open_input(file);
+  std::istringstream in = open_input(file);
   std::string line;
   std::size_t number = 1;
   if (!std::getline(in, line))

@@ -1,6 +1,7 @@
 // Loader and validator of the lab data files. Every check names the file and the JSON path of the
 // offending value, because the person who reads the message is the one editing the file.
 #include "calibration/data/lab_data.hpp"
+#include "dem/io/text_file.hpp"
 
 #include "dem/input_error.hpp"
 #include "dem/param_fields.hpp"
@@ -394,18 +395,6 @@ std::vector<TestMethod> parse_methods(const Json& j, const Loc& loc) {
   return out;
 }
 
-std::string read_file(const std::string& path) {
-  // A directory opens as a stream on Linux and fails only on the first read, less clearly.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw InputError(path, "read error");
-  return s.str();
-}
-
 std::string join_mc(const std::vector<double>& mc) {
   std::string s;
   for (const double v : mc) s += (s.empty() ? "" : ", ") + num(v);
@@ -526,7 +515,7 @@ LabDataset parse_lab_data(const Json& j, const std::string& file) {
 }
 
 LabDataset load_lab_data(const std::string& path) {
-  const std::string text = read_file(path);
+  const std::string text = dem::io::read_text_file(path);
   Json j;
   try {
     j = Json::parse(text);

@@ -2,6 +2,7 @@
 // everything else is rejected with the line number, since a silently misread column would put
 // wrong numbers into a calibration target.
 #include "calibration/data/wpd_import.hpp"
+#include "dem/io/text_file.hpp"
 
 #include "calibration/cli/args.hpp"
 #include "dem/input_error.hpp"
@@ -78,17 +79,6 @@ std::string filename(const std::string& path) {
   return std::filesystem::path(path).filename().string();
 }
 
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw InputError(path, "read error");
-  return s.str();
-}
-
 void write_file_atomically(const std::string& path, const std::string& text) {
   // Written beside the target and renamed over it: a failed write never leaves half a data file.
   const std::string tmp = path + ".tmp";
@@ -110,7 +100,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
 } // namespace
 
 std::vector<WpdDataset> read_wpd_csv(const std::string& path) {
-  std::istringstream in(read_text(path));
+  std::istringstream in(dem::io::read_text_file(path));
   std::vector<Line> lines;
   std::string text;
   char sep = 0;
@@ -309,7 +299,7 @@ int import_wpd_command(const std::vector<std::string>& args) {
 
   Json dataset;
   try {
-    dataset = Json::parse(read_text(dataset_path));
+    dataset = Json::parse(dem::io::read_text_file(dataset_path));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(dataset_path, std::string("invalid JSON: ") + e.what());
   }
