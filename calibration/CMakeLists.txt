@@ -2,6 +2,12 @@
 add_library(calidem_calibration
   data/lab_data.cpp
   data/wpd_import.cpp
+  lab/cell.cpp
+  lab/ept.cpp
+  lab/k0.cpp
+  lab/procedures.cpp
+  lab/spec.cpp
+  lab/stage.cpp
 )
 target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE calidem_warnings)
 
@@ -10,5 +16,6 @@ add_executable(calidem
   cli/bench.cpp
   cli/contact_curve.cpp
   cli/demo.cpp
+  cli/lab_tests.cpp
 )
 target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)

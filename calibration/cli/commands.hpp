@@ -11,5 +11,7 @@ using Args = std::vector<std::string>;
 int contact_curve(const Args& args);
 int bench(const Args& args);
 int demo(const Args& args);
+int ept(const Args& args);
+int k0(const Args& args);
 
 } // namespace calidem::cli

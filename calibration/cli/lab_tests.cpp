@@ -1,0 +1,96 @@
+// calidem ept / calidem k0: run a virtual lab test from a JSON config. A config with "cases"
+// runs each case (the base config merged with the case's fields, RFC 7386 merge patch) into
+// its own subfolder, so one file describes a study such as the paper's four surface energies.
+#include "calibration/cli/args.hpp"
+#include "calibration/cli/commands.hpp"
+#include "calibration/lab/ept.hpp"
+#include "calibration/lab/k0.hpp"
+#include "dem/io/text_file.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <omp.h>
+
+namespace calidem::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int run_lab_test(const Args& args, const char* test) {
+  const auto a = parse_args(args, {"output", "threads", "quiet", "records", "progress"});
+  if (a.positional.size() != 1)
+    throw dem::InputError(std::string("calidem ") + test, "expects one CONFIG.json argument");
+  const std::string file = a.positional[0];
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(dem::io::read_text_file(file));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw dem::InputError(file, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");
+  lab::RunOptions o;
+  o.quiet = a.integer("quiet", 0, 0, 1) == 1;
+  o.records = a.integer("records", 1, 0, 1) == 1;
+  o.progress_every_s = a.number("progress", 10);
+  const std::string base_name = j.value("name", fs::path(file).stem().string());
+  const std::string out = a.get("output", (fs::path("runs") / base_name).string());
+
+  // One spec per case; a config without cases is one case.
+  std::vector<std::pair<lab::TestSpec, std::string>> runs;
+  if (j.contains("cases")) {
+    const auto& cases = j["cases"];
+    if (!cases.is_array() || cases.empty()) throw dem::InputError(file + ".cases", "must be a non-empty array");
+    nlohmann::json base = j;
+    base.erase("cases");
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      const std::string where = file + ".cases[" + std::to_string(i) + "]";
+      if (!cases[i].is_object() || !cases[i].contains("name") || !cases[i]["name"].is_string())
+        throw dem::InputError(where, "must be an object with a \"name\"");
+      nlohmann::json merged = base;
+      merged.merge_patch(cases[i]);
+      auto spec = lab::parse_test_spec(merged, where);
+      runs.emplace_back(spec, (fs::path(out) / spec.name).string());
+    }
+  } else {
+    auto spec = lab::parse_test_spec(j, file);
+    if (!j.contains("name")) spec.name = base_name;
+    runs.emplace_back(spec, out);
+  }
+  nlohmann::json study = {{"config", file}, {"test", test}, {"cases", nlohmann::json::array()}};
+  for (auto& [spec, dir] : runs) {
+    const int threads = a.has("threads") ? static_cast<int>(a.integer("threads", 1, 1, 4096)) : spec.threads;
+    omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
+    o.output_dir = dir;
+    std::printf("calidem %s: case '%s' (%s fidelity, %ld paired particles simulated) -> %s\n", test,
+                spec.name.c_str(), spec.fidelity.c_str(), static_cast<long>(spec.scaled().particles.count),
+                dir.c_str());
+    std::fflush(stdout);
+    const auto summary = std::string(test) == "ept" ? lab::run_ept(spec, o) : lab::run_k0(spec, o);
+    nlohmann::json brief = {{"name", spec.name}, {"folder", dir}, {"cost", summary["cost"]}};
+    if (std::string(test) == "ept") {
+      brief["flow_function"] = summary["flow_function"];
+      std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n",
+                  summary["flow_function"]["slope"].get<double>(),
+                  summary["flow_function"]["intercept_kPa"].get<double>(), summary["flow_function"]["r2"].get<double>());
+      for (const auto& l : summary["levels"])
+        std::printf("  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3, K %.3f, aspect ratio %.2f\n",
+                    l["sigma_1_kPa"].get<double>(), l["sigma_u_kPa"].get<double>(),
+                    l["bulk_density_kg_m3"].get<double>(), l["lateral_ratio"].get<double>(),
+                    l["aspect_ratio"].get<double>());
+    } else {
+      brief["k0"] = summary["k0"];
+      std::printf("  K0 = %.4f at %.1f kPa\n", summary["k0"].get<double>(), spec.k0_stress / 1e3);
+    }
+    study["cases"].push_back(brief);
+  }
+  if (runs.size() > 1) lab::output::write_json((fs::path(out) / "study.json").string(), study);
+  return 0;
+}
+
+} // namespace
+
+int ept(const Args& args) { return run_lab_test(args, "ept"); }
+int k0(const Args& args) { return run_lab_test(args, "k0"); }
+
+} // namespace calidem::cli

@@ -1,0 +1,61 @@
+#pragma once
+// The cylindrical test cell of both virtual tests: a fixed bottom platen (plane z = 0), the
+// mould (inside of a vertical cylinder) and a top platen of the mould's diameter (a plane facing
+// down), holding a World. Stresses are forces over the mould's cross-section, the area the lab
+// divides by. A copy is an independent branch (the World is copied, history included).
+#include "calibration/lab/spec.hpp"
+#include "dem/random.hpp"
+#include "dem/world.hpp"
+
+#include <cstddef>
+
+namespace calidem::lab {
+
+class Cell {
+public:
+  /// An empty cell for `spec` (already scaled: see TestSpec::scaled()).
+  explicit Cell(const TestSpec& spec);
+  /// The cell restored from a checkpointed World (walls in the order this class adds them).
+  Cell(const TestSpec& spec, dem::World world);
+
+  dem::World& world() { return world_; }
+  const dem::World& world() const { return world_; }
+
+  double area() const { return area_; }           // m^2, mould cross-section
+  double radius() const { return 0.5 * diameter_; } // m
+  double mass() const;                             // kg, of all particles
+  double platen_z() const;                         // m, top platen position
+  double height() const { return platen_z(); }     // m, sample height between the platens
+  /// Top of the packing: the highest point of any sphere (m).
+  double packing_top() const;
+
+  double top_stress() const;     // Pa, compressive > 0, on the top platen
+  double bottom_stress() const;  // Pa, compressive > 0, on the bottom platen
+  double lateral_stress() const; // Pa, mean radial pressure on the mould's reading band
+  /// Mean of top and bottom stress: what a cell measuring both (the K0 tester) calls vertical.
+  double vertical_stress() const { return 0.5 * (top_stress() + bottom_stress()); }
+  double specific_kinetic_energy() const { return world_.kinetic_energy() / mass(); } // J/kg
+
+  /// Puts the top platen `gap` above the packing and switches it on.
+  void place_platen(double gap);
+  void set_platen_velocity(double vz); // m/s, + up
+  void remove_mould();
+  bool mould_present() const;
+  /// Keeps the lateral reading band on the central `lateral_band` fraction of the sample.
+  void update_band();
+
+  static constexpr std::size_t base_wall = 0, mould_wall = 1, platen_wall = 2;
+
+private:
+  double diameter_, area_, band_fraction_;
+  dem::World world_;
+};
+
+/// Rainfall fill: batches of randomly placed and oriented paired particles start in a region
+/// of height fill_batch_height just above the highest particle, falling at fill_speed; the next
+/// batch starts when the previous one has had time to fall its own height. Adhesion is active
+/// throughout. Returns the number of batches. `progress` is called after every batch.
+int rain_fill(Cell& cell, const TestSpec& spec, dem::Rng& rng,
+              const std::function<void(const Cell&, std::size_t placed)>& progress = {});
+
+} // namespace calidem::lab

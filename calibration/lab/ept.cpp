@@ -1,0 +1,263 @@
+#include "calibration/lab/ept.hpp"
+
+#include "calibration/lab/cell.hpp"
+#include "calibration/lab/procedures.hpp"
+#include "calibration/lab/stage.hpp"
+#include "dem/io/checkpoint.hpp"
+#include "dem/io/run_record.hpp"
+#include "dem/io/text_file.hpp"
+
+#include <Eigen/Dense>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+namespace calidem::lab {
+
+namespace fs = std::filesystem;
+
+namespace output {
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp);
+    o << j.dump(1) << '\n';
+    o.flush();
+    if (!o) throw std::runtime_error(tmp + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+nlohmann::json read_json(const std::string& path) {
+  try {
+    return nlohmann::json::parse(dem::io::read_text_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw dem::InputError(path, std::string("not valid JSON: ") + e.what());
+  }
+}
+
+void prepare(const std::string& dir, const TestSpec& spec, const std::string& test) {
+  fs::create_directories(fs::path(dir) / "checkpoints");
+  const std::string path = (fs::path(dir) / "config.json").string();
+  const nlohmann::json mine = {{"test", test}, {"spec", spec.to_json()}};
+  if (fs::exists(path)) {
+    const auto theirs = read_json(path);
+    if (theirs.value("test", "") != test || theirs.value("spec", nlohmann::json()) != mine["spec"])
+      throw dem::InputError(dir, "holds a run of another configuration (see its config.json); choose another "
+                                 "output folder or delete this one to start afresh");
+    return;
+  }
+  write_json(path, mine);
+}
+
+} // namespace output
+
+LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  LinearFit f;
+  const auto n = static_cast<Eigen::Index>(x.size());
+  if (n < 2) return f;
+  Eigen::MatrixXd a(n, 2);
+  Eigen::VectorXd b(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    a(i, 0) = x[static_cast<std::size_t>(i)];
+    a(i, 1) = 1;
+    b(i) = y[static_cast<std::size_t>(i)];
+  }
+  const Eigen::Vector2d c = a.colPivHouseholderQr().solve(b);
+  f.slope = c(0);
+  f.intercept = c(1);
+  const double ss_res = (a * c - b).squaredNorm();
+  const double ss_tot = (b.array() - b.mean()).square().sum();
+  f.r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : 1;
+  return f;
+}
+
+namespace {
+
+/// The loading path's state that travels in each checkpoint (the World is the checkpoint).
+struct PathState {
+  nlohmann::json stages = nlohmann::json::array(); // fill, rest, consolidation stages
+  Curve loading;
+  double initial_height = 0; // m, platen height at the start of loading
+  nlohmann::json levels = nlohmann::json::array(); // per reached sigma_1: ConfinedState json
+  int reached = -1;                                 // index of the last sigma_1 reached
+
+  nlohmann::json to_json() const {
+    return {{"stages", stages},
+            {"loading", curve_to_json(loading, initial_height)},
+            {"initial_height_m", initial_height},
+            {"levels", levels},
+            {"reached", reached}};
+  }
+  static PathState from_json(const nlohmann::json& j) {
+    PathState p;
+    p.stages = j.at("stages");
+    p.loading = curve_from_json(j.at("loading"));
+    p.initial_height = j.at("initial_height_m");
+    p.levels = j.at("levels");
+    p.reached = j.at("reached");
+    return p;
+  }
+};
+
+std::string checkpoint_path(const std::string& dir, int level) {
+  const std::string name = level < 0 ? "rested.h5" : "sigma_1_" + std::to_string(level) + ".h5";
+  return (fs::path(dir) / "checkpoints" / name).string();
+}
+
+std::string level_path(const std::string& dir, int level) {
+  return (fs::path(dir) / ("level_" + std::to_string(level) + ".json")).string();
+}
+
+std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::string& name,
+                                                const TestSpec& spec) {
+  if (!o.records) return nullptr;
+  dem::io::RunRecordOptions ro;
+  ro.sample_interval = spec.protocol.sample_interval;
+  return std::make_unique<dem::io::RunRecord>((fs::path(o.output_dir) / name).string(), spec.to_json().dump(),
+                                              ro);
+}
+
+std::string label_of(const TestSpec& spec, const std::string& test) { return test + "[" + spec.name + "]"; }
+
+} // namespace
+
+nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
+  if (spec.sigma_1.empty()) throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");
+  const TestSpec run = spec.scaled();
+  const std::string& dir = options.output_dir;
+  output::prepare(dir, spec, "ept");
+  const auto n = static_cast<int>(run.sigma_1.size());
+  const dem::ContactModel model = contact_model(run.contact);
+  StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);
+
+  bool all_levels_done = true;
+  for (int k = 0; k < n; ++k) all_levels_done = all_levels_done && fs::exists(level_path(dir, k));
+
+  // The loading path, from the furthest checkpoint there is.
+  PathState path;
+  if (!all_levels_done) {
+    int have = -2;
+    for (int k = n - 1; k >= -1 && have == -2; --k)
+      if (fs::exists(checkpoint_path(dir, k))) have = k;
+    std::optional<Cell> cell;
+    if (have > -2) {
+      auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
+      path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+      cell.emplace(run, std::move(r.world));
+      runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
+    } else {
+      cell.emplace(run);
+      auto record = open_record(options, "fill.h5", run);
+      runner.set_record(record.get());
+      for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
+      path.initial_height = cell->height();
+      if (record) record->close();
+      runner.set_record(nullptr);
+      dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, -1),
+                               nlohmann::json{{"path", path.to_json()}}.dump());
+    }
+    if (path.reached < n - 1) {
+      auto record = open_record(options, "loading_from_" + std::to_string(path.reached + 1) + ".h5", run);
+      runner.set_record(record.get());
+      for (int k = path.reached + 1; k < n; ++k) {
+        ConfinedState reached{};
+        const auto log = confined_load(*cell, run, runner, run.sigma_1[static_cast<std::size_t>(k)], path.loading,
+                                       reached, "consolidation " + std::to_string(k));
+        path.stages.push_back(log.to_json());
+        auto level = reached.to_json();
+        level["confined_strain"] = (path.initial_height - reached.height) / path.initial_height;
+        level["aspect_ratio"] = reached.height / run.cell.diameter;
+        level["time_s"] = cell->world().time();
+        path.levels.push_back(level);
+        path.reached = k;
+        dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, k),
+                                 nlohmann::json{{"path", path.to_json()}}.dump());
+      }
+      if (record) record->close();
+      runner.set_record(nullptr);
+    }
+  }
+
+  // The branches: unload, remove the mould, relax, crush.
+  nlohmann::json levels = nlohmann::json::array();
+  for (int k = 0; k < n; ++k) {
+    const std::string lp = level_path(dir, k);
+    if (fs::exists(lp)) {
+      levels.push_back(output::read_json(lp));
+      continue;
+    }
+    auto r = dem::io::load_checkpoint(checkpoint_path(dir, k), model);
+    const auto state = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+    Cell cell(run, std::move(r.world));
+    StageRunner branch(label_of(spec, "ept") + "[" + dem::format_number(run.sigma_1[static_cast<std::size_t>(k)] / 1e3) +
+                           " kPa]",
+                       run.protocol, options.quiet, options.progress_every_s);
+    auto record = open_record(options, "level_" + std::to_string(k) + ".h5", run);
+    branch.set_record(record.get());
+    Curve unloading, crushing;
+    CrushResult result;
+    nlohmann::json stages = nlohmann::json::array();
+    stages.push_back(confined_unload(cell, run, branch, unloading).to_json());
+    const double unloaded_height = cell.height();
+    stages.push_back(remove_mould_and_relax(cell, run, branch).to_json());
+    stages.push_back(crush(cell, run, branch, crushing, result).to_json());
+    if (record) record->close();
+    nlohmann::json level = state.levels.at(static_cast<std::size_t>(k));
+    level["sigma_1_kPa"] = run.sigma_1[static_cast<std::size_t>(k)] / 1e3;
+    level["sigma_u_kPa"] = result.peak_stress / 1e3;
+    level["peak_strain"] = result.peak_strain;
+    level["crush_ended"] = result.ended;
+    level["unloaded_height_m"] = unloaded_height;
+    level["crush_start_height_m"] = result.start_height;
+    level["stages"] = stages;
+    level["unloading"] = curve_to_json(unloading, unloaded_height);
+    level["crushing"] = curve_to_json(crushing, result.start_height);
+    output::write_json(lp, level);
+    levels.push_back(level);
+  }
+
+  // Summary: the flow function and its linear fit, densities, costs.
+  std::vector<double> s1, su;
+  double wall = 0, steps = 0;
+  for (const auto& l : levels) {
+    s1.push_back(l.at("sigma_1_kPa"));
+    su.push_back(l.at("sigma_u_kPa"));
+    for (const auto& s : l.at("stages")) {
+      wall += s.at("wall_s").get<double>();
+      steps += s.at("steps").get<double>();
+    }
+  }
+  if (path.stages.empty()) {
+    auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
+    path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+  }
+  for (const auto& s : path.stages) {
+    wall += s.at("wall_s").get<double>();
+    steps += s.at("steps").get<double>();
+  }
+  const LinearFit fit = fit_line(s1, su);
+  nlohmann::json summary = {
+      {"test", "ept"},
+      {"name", spec.name},
+      {"fidelity", spec.fidelity},
+      {"spec", spec.to_json()},
+      {"simulated", run.to_json()},
+      {"units", "stresses kPa, lengths m, densities kg/m^3, times s; strain and K dimensionless"},
+      {"particles", static_cast<long>(run.particles.count)},
+      {"flow_function", {{"sigma_1_kPa", s1}, {"sigma_u_kPa", su}, {"slope", fit.slope},
+                         {"intercept_kPa", fit.intercept}, {"r2", fit.r2}}},
+      {"levels", levels},
+      {"fill_and_loading", path.to_json()},
+      {"cost", {{"wall_s", wall}, {"steps", steps}, {"note", "sum over stages; a resumed run adds its parts"}}},
+  };
+  output::write_json((fs::path(dir) / "summary.json").string(), summary);
+  return summary;
+}
+
+} // namespace calidem::lab

@@ -1,0 +1,46 @@
+#pragma once
+// The virtual Edinburgh Powder Tester (seed paper 2.2, 4.2): one rainfall fill, one confined
+// loading path that passes every sigma_1 in turn and checkpoints at each, and from each
+// checkpoint a branch that unloads, removes the mould, relaxes and crushes the sample. The
+// peak unconfined stress is sigma_u; sigma_u against sigma_1 is the flow function.
+//
+// Resumable: everything lives in an output folder (config.json, checkpoints/, level_K.json,
+// records *.h5, summary.json). Run again with the same spec and folder and it continues from
+// the furthest checkpoint of the loading path, skipping finished branches.
+#include "calibration/lab/spec.hpp"
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace calidem::lab {
+
+struct RunOptions {
+  std::string output_dir;
+  bool quiet = false;             // no progress lines
+  bool records = true;            // HDF5 time series and snapshots of every phase
+  double progress_every_s = 10.0; // wall seconds between progress lines
+};
+
+/// Runs or resumes the flow-function test of `spec` (unscaled: its fidelity is applied here)
+/// and returns the summary, also written to output_dir/summary.json. Throws InputError if the
+/// folder holds a run of another spec, std::runtime_error (naming the stage) if a stage fails.
+nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options);
+
+struct LinearFit {
+  double slope = 0, intercept = 0, r2 = 0;
+};
+/// Least squares y = slope x + intercept (Eigen), with the coefficient of determination.
+LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+
+// Shared with the K0 test: the output folder's bookkeeping.
+namespace output {
+/// Creates the folder; writes config.json, or checks that the existing one holds `spec`.
+void prepare(const std::string& dir, const TestSpec& spec, const std::string& test);
+/// Writes JSON to path via a temporary file and a rename, so a killed run never leaves half a file.
+void write_json(const std::string& path, const nlohmann::json& j);
+nlohmann::json read_json(const std::string& path);
+} // namespace output
+
+} // namespace calidem::lab

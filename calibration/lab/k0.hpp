@@ -1,0 +1,13 @@
+#pragma once
+// The virtual K0 test (seed paper 2.3): confined compression in the cell to a target vertical
+// stress (k0_stress, default 50 kPa as Table 1) and back, recording K = lateral / vertical
+// stress on loading and unloading. K0 is K at the target on loading. The vertical stress is the
+// mean of top and bottom platen, as the tester measures both; the lateral stress is read on the
+// central band of the mould. Resumable from the rested packing (output folder as run_ept).
+#include "calibration/lab/ept.hpp"
+
+namespace calidem::lab {
+
+nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options);
+
+} // namespace calidem::lab

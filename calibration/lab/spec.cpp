@@ -1,0 +1,261 @@
+#include "calibration/lab/spec.hpp"
+
+#include "dem/contact/eepa.hpp"
+#include "dem/contact/material.hpp"
+#include "dem/io/text_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace calidem::lab {
+
+using dem::Field;
+using dem::InputError;
+using dem::unbounded;
+
+const std::array<Field<ParticleSpec>, 4>& ParticleSpec::fields() {
+  static const std::array<Field<ParticleSpec>, 4> f{{
+      {"radius", "m", &ParticleSpec::radius, 0, 1, true, 0.85e-3, "radius of each sphere of the pair"},
+      {"aspect_ratio", "1", &ParticleSpec::aspect_ratio, 1, 2, false, 1.5, "length / width of the pair"},
+      {"density", "kg/m^3", &ParticleSpec::density, 0, unbounded, true, 4150.0, "solid density"},
+      {"count", "1", &ParticleSpec::count, 1, 1e7, false, 10000.0, "number of paired particles"},
+  }};
+  return f;
+}
+
+const std::array<Field<ContactSpec>, 13>& ContactSpec::fields() {
+  static const std::array<Field<ContactSpec>, 13> f{{
+      {"youngs_modulus", "Pa", &ContactSpec::youngs_modulus, 0, unbounded, true, 6.13e6, "Young's modulus"},
+      {"poisson_ratio", "1", &ContactSpec::poisson_ratio, -1, 0.5, true, 0.225, "Poisson's ratio"},
+      {"k1", "N/m^n", &ContactSpec::k1, 0, unbounded, true, 1e5, "EEPA virgin loading stiffness"},
+      {"k2", "N/m^n", &ContactSpec::k2, 0, unbounded, true, 4e6, "EEPA unloading stiffness, >= k1"},
+      {"f0", "N", &ContactSpec::f0, -unbounded, 0, false, 0.0, "EEPA constant pull-off force"},
+      {"n", "1", &ContactSpec::n, 1, 3, false, 1.5, "EEPA stiffness exponent"},
+      {"x", "1", &ContactSpec::x, 1, 3, false, 1.5, "EEPA adhesive branch exponent"},
+      {"surface_energy", "J/m^2", &ContactSpec::surface_energy, 0, unbounded, false, 8.0, "surface energy"},
+      {"sliding_friction", "1", &ContactSpec::sliding_friction, 0, 10, false, 0.5, "particle sliding friction"},
+      {"rolling_friction", "1", &ContactSpec::rolling_friction, 0, 1, false, 0.005, "particle rolling friction"},
+      {"wall_friction", "1", &ContactSpec::wall_friction, 0, 10, false, 0.0, "mould wall sliding friction"},
+      {"platen_friction", "1", &ContactSpec::platen_friction, 0, 10, false, 0.5, "platen sliding friction"},
+      {"tangential_stiffness_multiplier", "1", &ContactSpec::tangential_stiffness_multiplier, 0, 10, true, 1.0,
+       "Mindlin stiffness multiplier"},
+  }};
+  return f;
+}
+
+const std::array<Field<CellSpec>, 5>& CellSpec::fields() {
+  static const std::array<Field<CellSpec>, 5> f{{
+      {"diameter", "m", &CellSpec::diameter, 0, 10, true, 0.040, "internal diameter of the mould"},
+      {"fill_batch_height", "m", &CellSpec::fill_batch_height, 0, 10, true, 0.030,
+       "height of the region each rainfall batch starts in"},
+      {"fill_packing_fraction", "1", &CellSpec::fill_packing_fraction, 0, 0.3, true, 0.25,
+       "bounding-sphere packing fraction of a rainfall batch"},
+      {"fill_speed", "m/s", &CellSpec::fill_speed, 0, 10, false, 0.5, "initial downward speed of the rain"},
+      {"lateral_band", "1", &CellSpec::lateral_band, 0, 1, true, 0.5,
+       "central fraction of the sample height where the mould reads the lateral stress"},
+  }};
+  return f;
+}
+
+const std::array<Field<ProtocolSpec>, 14>& ProtocolSpec::fields() {
+  static const std::array<Field<ProtocolSpec>, 14> f{{
+      {"time_step", "s", &ProtocolSpec::time_step, 0, 1e-2, true, 2.5e-6, "integration time step"},
+      {"consolidation_speed", "m/s", &ProtocolSpec::consolidation_speed, 0, 10, true, 0.025,
+       "top platen speed in confined loading and unloading"},
+      {"crush_speed", "m/s", &ProtocolSpec::crush_speed, 0, 10, true, 0.005,
+       "top platen speed in unconfined compression"},
+      {"rest_specific_energy", "J/kg", &ProtocolSpec::rest_specific_energy, 0, unbounded, true, 5.55e-5,
+       "kinetic energy per mass below which the sample is at rest"},
+      {"rest_min_time", "s", &ProtocolSpec::rest_min_time, 0, 100, false, 0.02, "shortest rest after the fill"},
+      {"rest_max_time", "s", &ProtocolSpec::rest_max_time, 0, 100, true, 1.5,
+       "longest rest after the fill before it is an error"},
+      {"relax_max_time", "s", &ProtocolSpec::relax_max_time, 0, 100, true, 0.05,
+       "longest relaxation after the mould is removed"},
+      {"consolidation_max_time", "s", &ProtocolSpec::consolidation_max_time, 0, 1000, true, 5.0,
+       "longest confined loading or unloading stage before it is an error"},
+      {"post_peak_fraction", "1", &ProtocolSpec::post_peak_fraction, 0, 1, true, 0.8,
+       "crushing ends when the stress has fallen to this fraction of its peak"},
+      {"post_peak_strain", "1", &ProtocolSpec::post_peak_strain, 0, 1, false, 0.005,
+       "and the strain is at least this much past the peak"},
+      {"max_crush_strain", "1", &ProtocolSpec::max_crush_strain, 0, 1, true, 0.08,
+       "crushing ends at this strain in any case"},
+      {"sample_interval", "s", &ProtocolSpec::sample_interval, 0, 1, true, 1e-3,
+       "averaging interval of the recorded curves"},
+      {"trigger_interval", "s", &ProtocolSpec::trigger_interval, 0, 1, true, 1e-4,
+       "averaging interval of the stress targets"},
+      {"max_specific_energy", "J/kg", &ProtocolSpec::max_specific_energy, 0, unbounded, true, 50.0,
+       "kinetic energy per mass treated as a blow-up"},
+  }};
+  return f;
+}
+
+const std::array<Field<FidelitySpec>, 2>& FidelitySpec::fields() {
+  static const std::array<Field<FidelitySpec>, 2> f{{
+      {"coarse_grain", "1", &FidelitySpec::coarse_grain, 0.2, 5, false, 1.0, "particle size scale factor s"},
+      {"speed_factor", "1", &FidelitySpec::speed_factor, 0.1, 10, false, 1.0, "platen speed multiplier"},
+  }};
+  return f;
+}
+
+TestSpec full_fidelity() {
+  TestSpec s;
+  s.fidelity = "full";
+  s.sigma_1 = {20e3, 40e3, 60e3, 80e3, 100e3};
+  return s;
+}
+
+TestSpec reduced_fidelity() {
+  TestSpec s = full_fidelity();
+  s.fidelity = "reduced";
+  // Chosen and validated by studies/fidelity.json (see the README, "Fidelity levels").
+  s.scaling.coarse_grain = 1.5;
+  s.scaling.speed_factor = 2;
+  return s;
+}
+
+TestSpec TestSpec::scaled() const {
+  TestSpec t = *this;
+  const double s = scaling.coarse_grain;
+  t.particles.radius *= s;
+  t.particles.count = std::max(1.0, std::round(particles.count / (s * s * s)));
+  t.contact.k1 *= std::pow(s, 2 - contact.n);
+  t.contact.k2 *= std::pow(s, 2 - contact.n);
+  t.contact.surface_energy *= s;
+  t.contact.f0 *= s * s;
+  t.protocol.time_step *= s;
+  t.protocol.consolidation_speed *= scaling.speed_factor;
+  t.protocol.crush_speed *= scaling.speed_factor;
+  t.scaling = FidelitySpec{};
+  return t;
+}
+
+nlohmann::json TestSpec::to_json() const {
+  nlohmann::json j;
+  j["name"] = name;
+  j["fidelity"] = fidelity;
+  j["seed"] = seed;
+  j["threads"] = threads;
+  j["particles"] = dem::fields_to_json(particles, ParticleSpec::fields());
+  j["contact"] = dem::fields_to_json(contact, ContactSpec::fields());
+  j["cell"] = dem::fields_to_json(cell, CellSpec::fields());
+  j["protocol"] = dem::fields_to_json(protocol, ProtocolSpec::fields());
+  j["scaling"] = dem::fields_to_json(scaling, FidelitySpec::fields());
+  nlohmann::json s = nlohmann::json::array();
+  for (const double v : sigma_1) s.push_back(v / 1e3);
+  j["sigma_1_kPa"] = s;
+  j["k0_stress_kPa"] = k0_stress / 1e3;
+  return j;
+}
+
+namespace {
+
+template <class P, std::size_t N>
+void parse_section(const nlohmann::json& j, const std::string& path, const char* key,
+                   const std::array<Field<P>, N>& fields, P& out) {
+  const auto it = j.find(key);
+  if (it == j.end()) return;
+  // Defaults of the section are the preset's values, not the descriptor's.
+  nlohmann::json merged = dem::fields_to_json(out, fields);
+  if (!it->is_object()) throw InputError(path + "." + key, "must be a JSON object");
+  for (auto f = it->begin(); f != it->end(); ++f) merged[f.key()] = f.value();
+  out = dem::parse_fields(merged, path + "." + key, fields, out);
+}
+
+} // namespace
+
+TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
+  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  static const char* known[] = {"name",     "fidelity", "seed",  "threads",     "particles",    "contact",
+                                "cell",     "protocol", "scaling", "sigma_1_kPa", "k0_stress_kPa", "comment",
+                                "compare"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    bool ok = false;
+    for (const char* k : known) ok = ok || it.key() == k;
+    if (!ok)
+      throw InputError(path + "." + it.key(), "unknown key (allowed: name, fidelity, seed, threads, particles, "
+                                              "contact, cell, protocol, scaling, sigma_1_kPa, k0_stress_kPa, "
+                                              "comment, compare)");
+  }
+  const std::string fidelity = j.value("fidelity", std::string("full"));
+  TestSpec s;
+  if (fidelity == "full")
+    s = full_fidelity();
+  else if (fidelity == "reduced")
+    s = reduced_fidelity();
+  else
+    throw InputError(path + ".fidelity", "must be \"full\" or \"reduced\", got \"" + fidelity + "\"");
+  if (j.contains("name")) {
+    if (!j["name"].is_string()) throw InputError(path + ".name", "must be a string");
+    s.name = j["name"].get<std::string>();
+  }
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_unsigned()) throw InputError(path + ".seed", "must be a non-negative integer");
+    s.seed = j["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("threads")) {
+    if (!j["threads"].is_number_integer() || j["threads"].get<long>() < 0 || j["threads"].get<long>() > 4096)
+      throw InputError(path + ".threads", "must be an integer in [0, 4096] (0: all cores)");
+    s.threads = j["threads"].get<int>();
+  }
+  parse_section(j, path, "particles", ParticleSpec::fields(), s.particles);
+  parse_section(j, path, "contact", ContactSpec::fields(), s.contact);
+  parse_section(j, path, "cell", CellSpec::fields(), s.cell);
+  parse_section(j, path, "protocol", ProtocolSpec::fields(), s.protocol);
+  parse_section(j, path, "scaling", FidelitySpec::fields(), s.scaling);
+  if (s.particles.count != std::round(s.particles.count))
+    throw InputError(path + ".particles.count", "must be a whole number");
+  if (s.contact.k2 < s.contact.k1)
+    throw InputError(path + ".contact.k2", "must be >= contact.k1 (" + dem::format_number(s.contact.k1) + ")");
+  if (j.contains("sigma_1_kPa")) {
+    const auto& a = j["sigma_1_kPa"];
+    const std::string where = path + ".sigma_1_kPa";
+    if (!a.is_array() || a.empty()) throw InputError(where, "must be a non-empty array of stresses in kPa");
+    s.sigma_1.clear();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string w = where + "[" + std::to_string(i) + "]";
+      if (!a[i].is_number()) throw InputError(w, "must be a number (kPa)");
+      const double v = a[i].get<double>();
+      if (!(v > 0 && v <= 1e5)) throw InputError(w, "must be in (0, 100000] kPa, got " + dem::format_number(v));
+      if (!s.sigma_1.empty() && v * 1e3 <= s.sigma_1.back())
+        throw InputError(w, "stresses must increase (the loading path passes each in turn)");
+      s.sigma_1.push_back(v * 1e3);
+    }
+  }
+  if (j.contains("k0_stress_kPa")) {
+    const auto& v = j["k0_stress_kPa"];
+    if (!v.is_number() || !(v.get<double>() > 0 && v.get<double>() <= 1e5))
+      throw InputError(path + ".k0_stress_kPa", "must be a number in (0, 100000] kPa");
+    s.k0_stress = v.get<double>() * 1e3;
+  }
+  // Contact parameters are checked by the contact law itself (same messages as everywhere).
+  (void)contact_model(s.scaled().contact);
+  s.source = j;
+  return s;
+}
+
+TestSpec load_test_spec(const std::string& file) {
+  const std::string text = dem::io::read_text_file(file);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(file, std::string("not valid JSON: ") + e.what());
+  }
+  return parse_test_spec(j, file);
+}
+
+dem::ContactModel contact_model(const ContactSpec& c) {
+  dem::EepaParams p;
+  p.k1 = c.k1;
+  p.k2 = c.k2;
+  p.f0 = c.f0;
+  p.n = c.n;
+  p.x = c.x;
+  p.surface_energy = c.surface_energy;
+  const dem::ElasticMaterial mat{c.youngs_modulus, c.poisson_ratio};
+  return {dem::EepaLaw{dem::EepaDampedNormal{dem::EepaNormal(p), {}},
+                       dem::MindlinTangential{dem::effective_shear_modulus(mat), c.tangential_stiffness_multiplier, {}}},
+          {c.sliding_friction, c.rolling_friction}};
+}
+
+} // namespace calidem::lab

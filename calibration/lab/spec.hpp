@@ -1,0 +1,118 @@
+#pragma once
+// What a virtual lab test is made of: the particles and their contact parameters, the cell
+// (mould and platens), the rainfall fill, the loading protocol and the fidelity level. Plain
+// values with one descriptor per struct (dem/param_fields.hpp), so JSON parsing, range checks
+// and reports read one list. SI units inside; stress lists in the JSON are in kPa and say so.
+#include "dem/param_fields.hpp"
+#include "dem/world.hpp"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace calidem::lab {
+
+/// The paper's paired particle (two equal spheres) and how many of them fill the cell.
+struct ParticleSpec {
+  double radius = 0.85e-3;   // m, of each sphere
+  double aspect_ratio = 1.5; // 1, length / width of the pair
+  double density = 4150;     // kg/m^3
+  double count = 10000;      // bodies (an integer)
+  static const std::array<dem::Field<ParticleSpec>, 4>& fields();
+};
+
+/// EEPA normal, Mindlin tangential and rolling model A parameters (seed paper Table 2 defaults).
+struct ContactSpec {
+  double youngs_modulus = 6.13e6; // Pa
+  double poisson_ratio = 0.225;   // 1
+  double k1 = 1.0e5;              // N/m^1.5 (n = 1.5)
+  double k2 = 4.0e6;              // N/m^1.5
+  double f0 = 0;                  // N
+  double n = 1.5;                 // 1
+  double x = 1.5;                 // 1
+  double surface_energy = 8;      // J/m^2
+  double sliding_friction = 0.5;  // particle-particle
+  double rolling_friction = 0.005;
+  double wall_friction = 0.0;   // mould wall, sliding
+  double platen_friction = 0.5; // top and bottom platens, sliding
+  double tangential_stiffness_multiplier = 1;
+  static const std::array<dem::Field<ContactSpec>, 13>& fields();
+};
+
+/// The cylindrical cell: a fixed bottom platen at z = 0, the mould, a top platen of the mould's
+/// diameter; and the rainfall that fills it.
+struct CellSpec {
+  double diameter = 0.040;               // m, internal diameter of the mould
+  double fill_batch_height = 0.030;      // m, height of the region each rainfall batch starts in
+  double fill_packing_fraction = 0.25;   // 1, of bounding spheres in a batch region
+  double fill_speed = 0.5;               // m/s, initial downward speed of the rain
+  double lateral_band = 0.5;             // 1, central fraction of the sample height where the
+                                         //    lateral stress is read
+  static const std::array<dem::Field<CellSpec>, 5>& fields();
+};
+
+/// Timing, speeds and criteria of the stages (EPT and K0 share them).
+struct ProtocolSpec {
+  double time_step = 2.5e-6;             // s
+  double consolidation_speed = 0.025;    // m/s, top platen, loading and unloading
+  double crush_speed = 0.005;            // m/s, unconfined compression
+  double rest_specific_energy = 5.55e-5; // J/kg: the paper's 1e-5 J for its 10,000 pairs (0.180 kg)
+  double rest_min_time = 0.02;           // s, shortest rest after the fill
+  double rest_max_time = 1.5;            // s, a rest that lasts longer is an error
+  double relax_max_time = 0.05;          // s, relaxation after mould removal (ends early when at rest)
+  double consolidation_max_time = 5;     // s, per loading or unloading stage
+  double post_peak_fraction = 0.8;       // 1, crushing ends when the stress has fallen to this x peak
+  double post_peak_strain = 0.005;       // 1, ... and the strain is at least this past the peak
+  double max_crush_strain = 0.08;        // 1, crushing ends at this strain in any case
+  double sample_interval = 1e-3;         // s, curves: stresses averaged over this interval (1 kHz)
+  double trigger_interval = 1e-4;        // s, stress targets are checked on averages over this
+  double max_specific_energy = 50;       // J/kg, kinetic energy above this is a blow-up (~10 m/s)
+  static const std::array<dem::Field<ProtocolSpec>, 14>& fields();
+};
+
+/// Coarse graining and loading-rate scaling of a fidelity level. With lengths scaled by s at
+/// equal stress, contact forces scale as s^2: k1, k2 by s^(2-n) (F = k d^n, d ~ s), surface
+/// energy by s (pull-off 1.5 pi gamma a with a ~ s), f0 by s^2; the count falls as s^-3 and the
+/// stable time step grows as s (sqrt(m/k') with m ~ s^3, k' ~ s). Friction, density and moduli
+/// are unchanged (the Mindlin stiffness 8 G* a scales as s by itself).
+struct FidelitySpec {
+  double coarse_grain = 1;   // 1, particle size factor s
+  double speed_factor = 1;   // 1, multiplies both platen speeds
+  static const std::array<dem::Field<FidelitySpec>, 2>& fields();
+};
+
+struct TestSpec {
+  std::string name = "test";
+  std::string fidelity = "full"; // preset the fields started from
+  std::uint64_t seed = 1;
+  int threads = 0; // 0: all available
+  ParticleSpec particles;
+  ContactSpec contact;
+  CellSpec cell;
+  ProtocolSpec protocol;
+  FidelitySpec scaling;
+  std::vector<double> sigma_1;   // Pa, EPT consolidation stresses, increasing
+  double k0_stress = 50e3;       // Pa, K0 test target vertical stress
+  nlohmann::json source;         // the JSON this was read from (for records)
+
+  /// The spec after coarse graining: what the simulation actually uses.
+  TestSpec scaled() const;
+  nlohmann::json to_json() const;
+};
+
+/// Reads a test spec. The optional "fidelity" ("full" or "reduced") picks the preset that the
+/// other sections override; `path` names the file in messages.
+TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path);
+TestSpec load_test_spec(const std::string& file);
+
+/// The presets (documented in the README).
+TestSpec full_fidelity();
+TestSpec reduced_fidelity();
+
+/// The contact model of a (scaled) spec.
+dem::ContactModel contact_model(const ContactSpec& c);
+
+} // namespace calidem::lab

@@ -1,0 +1,78 @@
+#pragma once
+// One stage of a virtual test (fill, rest, consolidation, ...): steps the cell until the stage's
+// end condition holds, prints progress, and turns every failure into an error that names the
+// stage, the simulated time and the likely cause. Each stage is logged with its duration.
+#include "calibration/lab/cell.hpp"
+#include "dem/io/run_record.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace calidem::lab {
+
+struct StageLog {
+  std::string name;
+  double start_time = 0, end_time = 0; // s simulated
+  std::uint64_t steps = 0;
+  double wall_seconds = 0;
+  std::string ended; // why it ended
+  nlohmann::json to_json() const;
+  static StageLog from_json(const nlohmann::json& j);
+};
+
+/// Stresses averaged over a number of steps (the platen force fluctuates step to step).
+struct StressAverage {
+  double top = 0, bottom = 0, lateral = 0;
+  int steps = 0;
+  void add(const Cell& c) {
+    top += c.top_stress();
+    bottom += c.bottom_stress();
+    lateral += c.lateral_stress();
+    ++steps;
+  }
+  double mean_top() const { return steps ? top / steps : 0; }
+  double mean_bottom() const { return steps ? bottom / steps : 0; }
+  double mean_lateral() const { return steps ? lateral / steps : 0; }
+  void clear() { *this = StressAverage{}; }
+};
+
+struct StageOptions {
+  double max_time;             // s simulated; past it the stage fails ...
+  bool time_limit_is_end = false; // ... unless reaching it is a normal end (relaxation)
+  std::string cause;           // the likely cause named when the limit is hit
+};
+
+class StageRunner {
+public:
+  /// `label` prefixes progress lines (e.g. "ept[gamma 8]"); quiet: no progress output.
+  StageRunner(std::string label, const ProtocolSpec& protocol, bool quiet = false,
+              double progress_every_s = 10.0);
+
+  /// Steps `cell` and calls `after_step` after every step; the stage ends when it returns a
+  /// non-empty reason. `status` (optional) adds to progress lines; `fraction` (optional,
+  /// 0..1) estimates how far the stage is, for the expected remaining time.
+  StageLog run(Cell& cell, const std::string& stage, const StageOptions& options,
+               const std::function<std::string(Cell&)>& after_step,
+               const std::function<std::string(const Cell&)>& status = {},
+               const std::function<double(const Cell&)>& fraction = {});
+
+  /// For work done outside run() (the fill): prints one progress line.
+  void report(const Cell& cell, const std::string& stage, const std::string& status);
+
+  /// Records the time series (sampled after every step) and a snapshot at each stage's end
+  /// into `record` (nullptr: none). Not owned.
+  void set_record(dem::io::RunRecord* record) { record_ = record; }
+
+private:
+  dem::io::RunRecord* record_ = nullptr;
+  std::string label_;
+  ProtocolSpec protocol_;
+  bool quiet_;
+  double every_;
+};
+
+} // namespace calidem::lab
