@@ -6,6 +6,7 @@ add_library(calidem_calibration
   lab/ept.cpp
   lab/k0.cpp
   lab/procedures.cpp
+  lab/provenance.cpp
   lab/spec.cpp
   lab/stage.cpp
 )
@@ -19,3 +20,13 @@ add_executable(calidem
   cli/lab_tests.cpp
 )
 target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)
+
+# The git commit of the build, for reports and run folders (regenerated at every build).
+add_custom_target(calidem_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
+  COMMENT "git commit")
+add_dependencies(calidem_calibration calidem_git_commit)
+target_include_directories(calidem_calibration PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(calidem_calibration PRIVATE CALIDEM_VERSION="${PROJECT_VERSION}")

@@ -18,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 int run_lab_test(const Args& args, const char* test) {
-  const auto a = parse_args(args, {"output", "threads", "quiet", "records", "progress"});
+  const auto a = parse_args(args, {"output", "threads", "quiet", "records", "progress", "case"});
   if (a.positional.size() != 1)
     throw dem::InputError(std::string("calidem ") + test, "expects one CONFIG.json argument");
   const std::string file = a.positional[0];
@@ -40,7 +40,8 @@ int run_lab_test(const Args& args, const char* test) {
   std::vector<std::pair<lab::TestSpec, std::string>> runs;
   if (j.contains("cases")) {
     const auto& cases = j["cases"];
-    if (!cases.is_array() || cases.empty()) throw dem::InputError(file + ".cases", "must be a non-empty array");
+    if (!cases.is_array() || cases.empty())
+      throw dem::InputError(file + ".cases", "must be a non-empty array");
     nlohmann::json base = j;
     base.erase("cases");
     for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -50,8 +51,10 @@ int run_lab_test(const Args& args, const char* test) {
       nlohmann::json merged = base;
       merged.merge_patch(cases[i]);
       auto spec = lab::parse_test_spec(merged, where);
+      if (a.has("case") && a.get("case", "") != spec.name) continue;
       runs.emplace_back(spec, (fs::path(out) / spec.name).string());
     }
+    if (runs.empty()) throw dem::InputError("--case", "no case named '" + a.get("case", "") + "' in " + file);
   } else {
     auto spec = lab::parse_test_spec(j, file);
     if (!j.contains("name")) spec.name = base_name;
@@ -72,12 +75,14 @@ int run_lab_test(const Args& args, const char* test) {
       brief["flow_function"] = summary["flow_function"];
       std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n",
                   summary["flow_function"]["slope"].get<double>(),
-                  summary["flow_function"]["intercept_kPa"].get<double>(), summary["flow_function"]["r2"].get<double>());
+                  summary["flow_function"]["intercept_kPa"].get<double>(),
+                  summary["flow_function"]["r2"].get<double>());
       for (const auto& l : summary["levels"])
-        std::printf("  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3, K %.3f, aspect ratio %.2f\n",
-                    l["sigma_1_kPa"].get<double>(), l["sigma_u_kPa"].get<double>(),
-                    l["bulk_density_kg_m3"].get<double>(), l["lateral_ratio"].get<double>(),
-                    l["aspect_ratio"].get<double>());
+        std::printf(
+            "  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3, K %.3f, aspect ratio %.2f\n",
+            l["sigma_1_kPa"].get<double>(), l["sigma_u_kPa"].get<double>(),
+            l["bulk_density_kg_m3"].get<double>(), l["lateral_ratio"].get<double>(),
+            l["aspect_ratio"].get<double>());
     } else {
       brief["k0"] = summary["k0"];
       std::printf("  K0 = %.4f at %.1f kPa\n", summary["k0"].get<double>(), spec.k0_stress / 1e3);
@@ -90,7 +95,11 @@ int run_lab_test(const Args& args, const char* test) {
 
 } // namespace
 
-int ept(const Args& args) { return run_lab_test(args, "ept"); }
-int k0(const Args& args) { return run_lab_test(args, "k0"); }
+int ept(const Args& args) {
+  return run_lab_test(args, "ept");
+}
+int k0(const Args& args) {
+  return run_lab_test(args, "k0");
+}
 
 } // namespace calidem::cli

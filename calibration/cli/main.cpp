@@ -21,11 +21,15 @@ const Command commands[] = {
     {"demo",
      "demo [--bodies N] [--time S] [--threads T] [--seed K]   short settling simulation of paired particles",
      calidem::cli::demo},
-    {"ept", "ept CONFIG.json [--output DIR] [--threads T] [--quiet 1] [--records 0] [--progress S]   virtual "
-            "Edinburgh Powder Tester: flow function, bulk density (resumable)",
+    {"ept",
+     "ept CONFIG.json [--output DIR] [--case NAME] [--threads T] [--quiet 1] [--records 0] [--progress S]   "
+     "virtual "
+     "Edinburgh Powder Tester: flow function, bulk density (resumable)",
      calidem::cli::ept},
-    {"k0", "k0 CONFIG.json [--output DIR] [--threads T] [--quiet 1] [--records 0] [--progress S]   virtual K0 "
-           "test (resumable)",
+    {"k0",
+     "k0 CONFIG.json [--output DIR] [--case NAME] [--threads T] [--quiet 1] [--records 0] [--progress S]   "
+     "virtual K0 "
+     "test (resumable)",
      calidem::cli::k0},
     {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
      calidem::cli::contact_curve},

@@ -81,9 +81,15 @@ double Cell::packing_top() const {
   return top;
 }
 
-double Cell::top_stress() const { return world_.wall(platen_wall).load.force.z() / area_; }
-double Cell::bottom_stress() const { return -world_.wall(base_wall).load.force.z() / area_; }
-double Cell::lateral_stress() const { return world_.wall(mould_wall).band_pressure(); }
+double Cell::top_stress() const {
+  return world_.wall(platen_wall).load.force.z() / area_;
+}
+double Cell::bottom_stress() const {
+  return -world_.wall(base_wall).load.force.z() / area_;
+}
+double Cell::lateral_stress() const {
+  return world_.wall(mould_wall).band_pressure();
+}
 
 void Cell::place_platen(double gap) {
   auto& w = world_.wall(platen_wall);
@@ -93,10 +99,16 @@ void Cell::place_platen(double gap) {
   update_band();
 }
 
-void Cell::set_platen_velocity(double vz) { world_.wall(platen_wall).velocity = Vec3(0, 0, vz); }
+void Cell::set_platen_velocity(double vz) {
+  world_.wall(platen_wall).velocity = Vec3(0, 0, vz);
+}
 
-void Cell::remove_mould() { world_.wall(mould_wall).active = false; }
-bool Cell::mould_present() const { return world_.wall(mould_wall).active; }
+void Cell::remove_mould() {
+  world_.wall(mould_wall).active = false;
+}
+bool Cell::mould_present() const {
+  return world_.wall(mould_wall).active;
+}
 
 void Cell::update_band() {
   const double h = world_.wall(platen_wall).active ? platen_z() : packing_top();
@@ -114,8 +126,8 @@ int rain_fill(Cell& cell, const TestSpec& spec, dem::Rng& rng,
   const double ring = cell.radius() - t.bounding_radius * 1.001;
   if (ring <= 0) throw dem::InputError("cell.diameter", "smaller than a particle");
   const double bounding_volume = 4.0 / 3.0 * dem::pi * std::pow(t.bounding_radius, 3);
-  const auto per_batch = static_cast<std::size_t>(
-      std::max(1.0, std::floor(spec.cell.fill_packing_fraction * dem::pi * ring * ring * h / bounding_volume)));
+  const auto per_batch = static_cast<std::size_t>(std::max(
+      1.0, std::floor(spec.cell.fill_packing_fraction * dem::pi * ring * ring * h / bounding_volume)));
   // Time for a body starting at v0 to fall h: h = v0 t + g t^2 / 2.
   const double batch_time = (-v0 + std::sqrt(v0 * v0 + 2 * g * h)) / g;
   const auto batch_steps = static_cast<std::uint64_t>(std::ceil(batch_time / world.time_step()));
@@ -132,7 +144,8 @@ int rain_fill(Cell& cell, const TestSpec& spec, dem::Rng& rng,
       throw std::runtime_error(s.str());
     }
     const auto want = std::min(per_batch, total - placed);
-    const auto pl = dem::random_placements({0, 0, ring + t.bounding_radius, z0, z0 + h}, t, want, 0.05 * gap, rng);
+    const auto pl =
+        dem::random_placements({0, 0, ring + t.bounding_radius, z0, z0 + h}, t, want, 0.05 * gap, rng);
     if (pl.empty()) throw std::runtime_error("rainfall: no room for a batch in the fill region");
     for (const auto& p : pl) world.add_body(0, p.position, p.orientation, Vec3(0, 0, -v0));
     placed += pl.size();

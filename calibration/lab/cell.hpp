@@ -21,11 +21,11 @@ public:
   dem::World& world() { return world_; }
   const dem::World& world() const { return world_; }
 
-  double area() const { return area_; }           // m^2, mould cross-section
+  double area() const { return area_; }             // m^2, mould cross-section
   double radius() const { return 0.5 * diameter_; } // m
-  double mass() const;                             // kg, of all particles
-  double platen_z() const;                         // m, top platen position
-  double height() const { return platen_z(); }     // m, sample height between the platens
+  double mass() const;                              // kg, of all particles
+  double platen_z() const;                          // m, top platen position
+  double height() const { return platen_z(); }      // m, sample height between the platens
   /// Top of the packing: the highest point of any sphere (m).
   double packing_top() const;
 

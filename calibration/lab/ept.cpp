@@ -2,6 +2,7 @@
 
 #include "calibration/lab/cell.hpp"
 #include "calibration/lab/procedures.hpp"
+#include "calibration/lab/provenance.hpp"
 #include "calibration/lab/stage.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/run_record.hpp"
@@ -9,6 +10,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -45,6 +47,8 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
   fs::create_directories(fs::path(dir) / "checkpoints");
   const std::string path = (fs::path(dir) / "config.json").string();
   const nlohmann::json mine = {{"test", test}, {"spec", spec.to_json()}};
+  // Provenance of the start is kept (not compared): a resumed run may be built from another
+  // commit, and each level file names its own.
   if (fs::exists(path)) {
     const auto theirs = read_json(path);
     if (theirs.value("test", "") != test || theirs.value("spec", nlohmann::json()) != mine["spec"])
@@ -52,7 +56,9 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
                                  "output folder or delete this one to start afresh");
     return;
   }
-  write_json(path, mine);
+  nlohmann::json first = mine;
+  first["started"] = provenance();
+  write_json(path, first);
 }
 
 } // namespace output
@@ -83,9 +89,9 @@ namespace {
 struct PathState {
   nlohmann::json stages = nlohmann::json::array(); // fill, rest, consolidation stages
   Curve loading;
-  double initial_height = 0; // m, platen height at the start of loading
+  double initial_height = 0;                       // m, platen height at the start of loading
   nlohmann::json levels = nlohmann::json::array(); // per reached sigma_1: ConfinedState json
-  int reached = -1;                                 // index of the last sigma_1 reached
+  int reached = -1;                                // index of the last sigma_1 reached
 
   nlohmann::json to_json() const {
     return {{"stages", stages},
@@ -123,12 +129,15 @@ std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::
                                               ro);
 }
 
-std::string label_of(const TestSpec& spec, const std::string& test) { return test + "[" + spec.name + "]"; }
+std::string label_of(const TestSpec& spec, const std::string& test) {
+  return test + "[" + spec.name + "]";
+}
 
 } // namespace
 
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
-  if (spec.sigma_1.empty()) throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");
+  if (spec.sigma_1.empty())
+    throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");
   const TestSpec run = spec.scaled();
   const std::string& dir = options.output_dir;
   output::prepare(dir, spec, "ept");
@@ -136,68 +145,11 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);
 
-  bool all_levels_done = true;
-  for (int k = 0; k < n; ++k) all_levels_done = all_levels_done && fs::exists(level_path(dir, k));
-
-  // The loading path, from the furthest checkpoint there is.
-  PathState path;
-  if (!all_levels_done) {
-    int have = -2;
-    for (int k = n - 1; k >= -1 && have == -2; --k)
-      if (fs::exists(checkpoint_path(dir, k))) have = k;
-    std::optional<Cell> cell;
-    if (have > -2) {
-      auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
-      path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
-      cell.emplace(run, std::move(r.world));
-      runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
-    } else {
-      cell.emplace(run);
-      auto record = open_record(options, "fill.h5", run);
-      runner.set_record(record.get());
-      for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
-      path.initial_height = cell->height();
-      if (record) record->close();
-      runner.set_record(nullptr);
-      dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, -1),
-                               nlohmann::json{{"path", path.to_json()}}.dump());
-    }
-    if (path.reached < n - 1) {
-      auto record = open_record(options, "loading_from_" + std::to_string(path.reached + 1) + ".h5", run);
-      runner.set_record(record.get());
-      for (int k = path.reached + 1; k < n; ++k) {
-        ConfinedState reached{};
-        const auto log = confined_load(*cell, run, runner, run.sigma_1[static_cast<std::size_t>(k)], path.loading,
-                                       reached, "consolidation " + std::to_string(k));
-        path.stages.push_back(log.to_json());
-        auto level = reached.to_json();
-        level["confined_strain"] = (path.initial_height - reached.height) / path.initial_height;
-        level["aspect_ratio"] = reached.height / run.cell.diameter;
-        level["time_s"] = cell->world().time();
-        path.levels.push_back(level);
-        path.reached = k;
-        dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, k),
-                                 nlohmann::json{{"path", path.to_json()}}.dump());
-      }
-      if (record) record->close();
-      runner.set_record(nullptr);
-    }
-  }
-
-  // The branches: unload, remove the mould, relax, crush.
-  nlohmann::json levels = nlohmann::json::array();
-  for (int k = 0; k < n; ++k) {
-    const std::string lp = level_path(dir, k);
-    if (fs::exists(lp)) {
-      levels.push_back(output::read_json(lp));
-      continue;
-    }
-    auto r = dem::io::load_checkpoint(checkpoint_path(dir, k), model);
-    const auto state = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
-    Cell cell(run, std::move(r.world));
-    StageRunner branch(label_of(spec, "ept") + "[" + dem::format_number(run.sigma_1[static_cast<std::size_t>(k)] / 1e3) +
-                           " kPa]",
-                       run.protocol, options.quiet, options.progress_every_s);
+  // One branch: unload, remove the mould, relax, crush (from a copy of the loading path).
+  const auto run_branch = [&](int k, Cell cell, const PathState& state) {
+    const double sigma = run.sigma_1[static_cast<std::size_t>(k)];
+    StageRunner branch(label_of(spec, "ept") + "[" + dem::format_number(sigma / 1e3) + " kPa]", run.protocol,
+                       options.quiet, options.progress_every_s);
     auto record = open_record(options, "level_" + std::to_string(k) + ".h5", run);
     branch.set_record(record.get());
     Curve unloading, crushing;
@@ -209,18 +161,72 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     stages.push_back(crush(cell, run, branch, crushing, result).to_json());
     if (record) record->close();
     nlohmann::json level = state.levels.at(static_cast<std::size_t>(k));
-    level["sigma_1_kPa"] = run.sigma_1[static_cast<std::size_t>(k)] / 1e3;
+    level["sigma_1_kPa"] = sigma / 1e3;
     level["sigma_u_kPa"] = result.peak_stress / 1e3;
     level["peak_strain"] = result.peak_strain;
     level["crush_ended"] = result.ended;
     level["unloaded_height_m"] = unloaded_height;
     level["crush_start_height_m"] = result.start_height;
     level["stages"] = stages;
+    level["provenance"] = provenance();
     level["unloading"] = curve_to_json(unloading, unloaded_height);
     level["crushing"] = curve_to_json(crushing, result.start_height);
-    output::write_json(lp, level);
-    levels.push_back(level);
+    output::write_json(level_path(dir, k), level);
+  };
+
+  // The loading path from the furthest checkpoint there is. Each level is branched as soon as
+  // it is reached, and only the latest checkpoint is kept: all a resumed run needs (earlier
+  // levels are finished), and small enough to carry an unfinished run elsewhere.
+  PathState path;
+  int have = -2;
+  for (int k = n - 1; k >= -1 && have == -2; --k)
+    if (fs::exists(checkpoint_path(dir, k))) have = k;
+  const bool finished = have == n - 1 && fs::exists(level_path(dir, n - 1));
+  if (!finished) {
+    std::optional<Cell> cell;
+    if (have > -2) {
+      auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
+      path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+      cell.emplace(run, std::move(r.world));
+      runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
+      if (have >= 0 && !fs::exists(level_path(dir, have))) run_branch(have, *cell, path);
+    } else {
+      cell.emplace(run);
+      auto record = open_record(options, "fill.h5", run);
+      runner.set_record(record.get());
+      for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
+      path.initial_height = cell->height();
+      if (record) record->close();
+      runner.set_record(nullptr);
+      dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, -1),
+                               nlohmann::json{{"path", path.to_json()}}.dump());
+    }
+    for (int k = path.reached + 1; k < n; ++k) {
+      auto record = open_record(options, "loading_" + std::to_string(k) + ".h5", run);
+      runner.set_record(record.get());
+      ConfinedState reached{};
+      const auto log = confined_load(*cell, run, runner, run.sigma_1[static_cast<std::size_t>(k)],
+                                     path.loading, reached, "consolidation " + std::to_string(k));
+      if (record) record->close();
+      runner.set_record(nullptr);
+      path.stages.push_back(log.to_json());
+      auto level = reached.to_json();
+      level["confined_strain"] = (path.initial_height - reached.height) / path.initial_height;
+      level["aspect_ratio"] = reached.height / run.cell.diameter;
+      level["time_s"] = cell->world().time();
+      path.levels.push_back(level);
+      path.reached = k;
+      dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, k),
+                               nlohmann::json{{"path", path.to_json()}}.dump());
+      fs::remove(checkpoint_path(dir, k - 1));
+      run_branch(k, *cell, path);
+    }
+  } else {
+    auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
+    path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
   }
+  nlohmann::json levels = nlohmann::json::array();
+  for (int k = 0; k < n; ++k) levels.push_back(output::read_json(level_path(dir, k)));
 
   // Summary: the flow function and its linear fit, densities, costs.
   std::vector<double> s1, su;
@@ -233,28 +239,56 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
       steps += s.at("steps").get<double>();
     }
   }
-  if (path.stages.empty()) {
-    auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
-    path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
-  }
   for (const auto& s : path.stages) {
     wall += s.at("wall_s").get<double>();
     steps += s.at("steps").get<double>();
   }
   const LinearFit fit = fit_line(s1, su);
+  // Every commit that built a part of this result (more than one if it was resumed).
+  nlohmann::json commits = nlohmann::json::array();
+  const auto note_commit = [&](const nlohmann::json& p) {
+    const auto c = p.value("git_commit", std::string("unknown"));
+    if (std::find(commits.begin(), commits.end(), c) == commits.end()) commits.push_back(c);
+  };
+  note_commit(
+      output::read_json((fs::path(dir) / "config.json").string()).value("started", nlohmann::json::object()));
+  for (const auto& l : levels) note_commit(l.value("provenance", nlohmann::json::object()));
+  // K on the loading path at the K0 test's vertical stress: the same confined compression.
+  nlohmann::json k0 = nullptr;
+  for (std::size_t i = 1; i < path.loading.size(); ++i) {
+    const auto& a = path.loading[i - 1];
+    const auto& b = path.loading[i];
+    const double va = 0.5 * (a.top + a.bottom), vb = 0.5 * (b.top + b.bottom);
+    if (va < run.k0_stress && vb >= run.k0_stress) {
+      const double w = (run.k0_stress - va) / (vb - va);
+      k0 = {
+          {"vertical_stress_kPa", run.k0_stress / 1e3},
+          {"K", (1 - w) * a.lateral / va + w * b.lateral / vb},
+          {"note", "K = lateral / mean vertical stress on the loading path, interpolated at the K0 stress"}};
+      break;
+    }
+  }
   nlohmann::json summary = {
       {"test", "ept"},
+      {"provenance", provenance()},
+      {"built_by_commits", commits},
       {"name", spec.name},
       {"fidelity", spec.fidelity},
       {"spec", spec.to_json()},
       {"simulated", run.to_json()},
       {"units", "stresses kPa, lengths m, densities kg/m^3, times s; strain and K dimensionless"},
       {"particles", static_cast<long>(run.particles.count)},
-      {"flow_function", {{"sigma_1_kPa", s1}, {"sigma_u_kPa", su}, {"slope", fit.slope},
-                         {"intercept_kPa", fit.intercept}, {"r2", fit.r2}}},
+      {"flow_function",
+       {{"sigma_1_kPa", s1},
+        {"sigma_u_kPa", su},
+        {"slope", fit.slope},
+        {"intercept_kPa", fit.intercept},
+        {"r2", fit.r2}}},
+      {"k0_from_loading", k0},
       {"levels", levels},
       {"fill_and_loading", path.to_json()},
-      {"cost", {{"wall_s", wall}, {"steps", steps}, {"note", "sum over stages; a resumed run adds its parts"}}},
+      {"cost",
+       {{"wall_s", wall}, {"steps", steps}, {"note", "sum over stages; a resumed run adds its parts"}}},
   };
   output::write_json((fs::path(dir) / "summary.json").string(), summary);
   return summary;

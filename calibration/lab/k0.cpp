@@ -2,6 +2,7 @@
 
 #include "calibration/lab/cell.hpp"
 #include "calibration/lab/procedures.hpp"
+#include "calibration/lab/provenance.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/run_record.hpp"
 
@@ -35,7 +36,8 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
   } else {
     cell.emplace(run);
     std::optional<dem::io::RunRecord> record;
-    if (options.records) record.emplace((fs::path(dir) / "fill.h5").string(), run.to_json().dump(), record_options);
+    if (options.records)
+      record.emplace((fs::path(dir) / "fill.h5").string(), run.to_json().dump(), record_options);
     runner.set_record(record ? &*record : nullptr);
     for (const auto& s : fill_and_rest(*cell, run, runner)) stages.push_back(s.to_json());
     runner.set_record(nullptr);
@@ -60,6 +62,7 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
   }
   nlohmann::json summary = {
       {"test", "k0"},
+      {"provenance", provenance()},
       {"name", spec.name},
       {"fidelity", spec.fidelity},
       {"spec", spec.to_json()},

@@ -68,9 +68,9 @@ Curve curve_from_json(const nlohmann::json& j) {
 }
 
 nlohmann::json ConfinedState::to_json() const {
-  return {{"top_stress_kPa", top_stress / 1e3},       {"bottom_stress_kPa", bottom_stress / 1e3},
+  return {{"top_stress_kPa", top_stress / 1e3},         {"bottom_stress_kPa", bottom_stress / 1e3},
           {"lateral_stress_kPa", lateral_stress / 1e3}, {"height_m", height},
-          {"bulk_density_kg_m3", bulk_density},       {"lateral_ratio", lateral_ratio()}};
+          {"bulk_density_kg_m3", bulk_density},         {"lateral_ratio", lateral_ratio()}};
 }
 
 std::vector<StageLog> fill_and_rest(Cell& cell, const TestSpec& spec, StageRunner& runner) {
@@ -87,7 +87,8 @@ std::vector<StageLog> fill_and_rest(Cell& cell, const TestSpec& spec, StageRunne
       runner.report(c, "fill", s.str());
       const double e = c.specific_kinetic_energy();
       if (!(e < spec.protocol.max_specific_energy))
-        throw std::runtime_error("stage 'fill' failed: the kinetic energy exploded (" + dem::format_number(e) +
+        throw std::runtime_error("stage 'fill' failed: the kinetic energy exploded (" +
+                                 dem::format_number(e) +
                                  " J/kg): time step too large or bodies placed inside each other");
     });
     logs.push_back({"fill", start, cell.world().time(), cell.world().step_count() - s0,
@@ -102,7 +103,8 @@ std::vector<StageLog> fill_and_rest(Cell& cell, const TestSpec& spec, StageRunne
   logs.push_back(runner.run(
       cell, "rest",
       {spec.protocol.rest_max_time, false,
-       "the packing does not come to rest; lower rest_specific_energy is unreachable or the contacts are too lively"},
+       "the packing does not come to rest; lower rest_specific_energy is unreachable or the contacts are too "
+       "lively"},
       [&](Cell& c) -> std::string {
         if (++n % check != 0) return "";
         cn.push_back(c.world().coordination_number());
@@ -187,7 +189,9 @@ StageLog remove_mould_and_relax(Cell& cell, const TestSpec& spec, StageRunner& r
         if (++n % check != 0 || c.world().time() - start < 2e-3) return "";
         return c.specific_kinetic_energy() < spec.protocol.rest_specific_energy ? "at rest" : "";
       },
-      [](const Cell& c) { return "kinetic energy " + dem::format_number(c.world().kinetic_energy()) + " J"; });
+      [](const Cell& c) {
+        return "kinetic energy " + dem::format_number(c.world().kinetic_energy()) + " J";
+      });
 }
 
 StageLog crush(Cell& cell, const TestSpec& spec, StageRunner& runner, Curve& curve, CrushResult& result) {

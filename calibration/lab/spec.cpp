@@ -33,12 +33,14 @@ const std::array<Field<ContactSpec>, 13>& ContactSpec::fields() {
       {"n", "1", &ContactSpec::n, 1, 3, false, 1.5, "EEPA stiffness exponent"},
       {"x", "1", &ContactSpec::x, 1, 3, false, 1.5, "EEPA adhesive branch exponent"},
       {"surface_energy", "J/m^2", &ContactSpec::surface_energy, 0, unbounded, false, 8.0, "surface energy"},
-      {"sliding_friction", "1", &ContactSpec::sliding_friction, 0, 10, false, 0.5, "particle sliding friction"},
-      {"rolling_friction", "1", &ContactSpec::rolling_friction, 0, 1, false, 0.005, "particle rolling friction"},
+      {"sliding_friction", "1", &ContactSpec::sliding_friction, 0, 10, false, 0.5,
+       "particle sliding friction"},
+      {"rolling_friction", "1", &ContactSpec::rolling_friction, 0, 1, false, 0.005,
+       "particle rolling friction"},
       {"wall_friction", "1", &ContactSpec::wall_friction, 0, 10, false, 0.0, "mould wall sliding friction"},
       {"platen_friction", "1", &ContactSpec::platen_friction, 0, 10, false, 0.5, "platen sliding friction"},
-      {"tangential_stiffness_multiplier", "1", &ContactSpec::tangential_stiffness_multiplier, 0, 10, true, 1.0,
-       "Mindlin stiffness multiplier"},
+      {"tangential_stiffness_multiplier", "1", &ContactSpec::tangential_stiffness_multiplier, 0, 10, true,
+       1.0, "Mindlin stiffness multiplier"},
   }};
   return f;
 }
@@ -66,7 +68,8 @@ const std::array<Field<ProtocolSpec>, 14>& ProtocolSpec::fields() {
        "top platen speed in unconfined compression"},
       {"rest_specific_energy", "J/kg", &ProtocolSpec::rest_specific_energy, 0, unbounded, true, 5.55e-5,
        "kinetic energy per mass below which the sample is at rest"},
-      {"rest_min_time", "s", &ProtocolSpec::rest_min_time, 0, 100, false, 0.02, "shortest rest after the fill"},
+      {"rest_min_time", "s", &ProtocolSpec::rest_min_time, 0, 100, false, 0.02,
+       "shortest rest after the fill"},
       {"rest_max_time", "s", &ProtocolSpec::rest_max_time, 0, 100, true, 1.5,
        "longest rest after the fill before it is an error"},
       {"relax_max_time", "s", &ProtocolSpec::relax_max_time, 0, 100, true, 0.05,
@@ -165,16 +168,17 @@ void parse_section(const nlohmann::json& j, const std::string& path, const char*
 
 TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path, "must be a JSON object");
-  static const char* known[] = {"name",     "fidelity", "seed",  "threads",     "particles",    "contact",
-                                "cell",     "protocol", "scaling", "sigma_1_kPa", "k0_stress_kPa", "comment",
-                                "compare"};
+  static const char* known[] = {"name",          "fidelity", "seed",     "threads", "particles",
+                                "contact",       "cell",     "protocol", "scaling", "sigma_1_kPa",
+                                "k0_stress_kPa", "comment",  "compare"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
     if (!ok)
-      throw InputError(path + "." + it.key(), "unknown key (allowed: name, fidelity, seed, threads, particles, "
-                                              "contact, cell, protocol, scaling, sigma_1_kPa, k0_stress_kPa, "
-                                              "comment, compare)");
+      throw InputError(path + "." + it.key(),
+                       "unknown key (allowed: name, fidelity, seed, threads, particles, "
+                       "contact, cell, protocol, scaling, sigma_1_kPa, k0_stress_kPa, "
+                       "comment, compare)");
   }
   const std::string fidelity = j.value("fidelity", std::string("full"));
   TestSpec s;
@@ -205,7 +209,8 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   if (s.particles.count != std::round(s.particles.count))
     throw InputError(path + ".particles.count", "must be a whole number");
   if (s.contact.k2 < s.contact.k1)
-    throw InputError(path + ".contact.k2", "must be >= contact.k1 (" + dem::format_number(s.contact.k1) + ")");
+    throw InputError(path + ".contact.k2",
+                     "must be >= contact.k1 (" + dem::format_number(s.contact.k1) + ")");
   if (j.contains("sigma_1_kPa")) {
     const auto& a = j["sigma_1_kPa"];
     const std::string where = path + ".sigma_1_kPa";
@@ -215,7 +220,8 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
       const std::string w = where + "[" + std::to_string(i) + "]";
       if (!a[i].is_number()) throw InputError(w, "must be a number (kPa)");
       const double v = a[i].get<double>();
-      if (!(v > 0 && v <= 1e5)) throw InputError(w, "must be in (0, 100000] kPa, got " + dem::format_number(v));
+      if (!(v > 0 && v <= 1e5))
+        throw InputError(w, "must be in (0, 100000] kPa, got " + dem::format_number(v));
       if (!s.sigma_1.empty() && v * 1e3 <= s.sigma_1.back())
         throw InputError(w, "stresses must increase (the loading path passes each in turn)");
       s.sigma_1.push_back(v * 1e3);
@@ -254,7 +260,8 @@ dem::ContactModel contact_model(const ContactSpec& c) {
   p.surface_energy = c.surface_energy;
   const dem::ElasticMaterial mat{c.youngs_modulus, c.poisson_ratio};
   return {dem::EepaLaw{dem::EepaDampedNormal{dem::EepaNormal(p), {}},
-                       dem::MindlinTangential{dem::effective_shear_modulus(mat), c.tangential_stiffness_multiplier, {}}},
+                       dem::MindlinTangential{
+                           dem::effective_shear_modulus(mat), c.tangential_stiffness_multiplier, {}}},
           {c.sliding_friction, c.rolling_friction}};
 }
 

@@ -45,12 +45,12 @@ struct ContactSpec {
 /// The cylindrical cell: a fixed bottom platen at z = 0, the mould, a top platen of the mould's
 /// diameter; and the rainfall that fills it.
 struct CellSpec {
-  double diameter = 0.040;               // m, internal diameter of the mould
-  double fill_batch_height = 0.030;      // m, height of the region each rainfall batch starts in
-  double fill_packing_fraction = 0.25;   // 1, of bounding spheres in a batch region
-  double fill_speed = 0.5;               // m/s, initial downward speed of the rain
-  double lateral_band = 0.5;             // 1, central fraction of the sample height where the
-                                         //    lateral stress is read
+  double diameter = 0.040;             // m, internal diameter of the mould
+  double fill_batch_height = 0.030;    // m, height of the region each rainfall batch starts in
+  double fill_packing_fraction = 0.25; // 1, of bounding spheres in a batch region
+  double fill_speed = 0.5;             // m/s, initial downward speed of the rain
+  double lateral_band = 0.5;           // 1, central fraction of the sample height where the
+                                       //    lateral stress is read
   static const std::array<dem::Field<CellSpec>, 5>& fields();
 };
 
@@ -79,8 +79,8 @@ struct ProtocolSpec {
 /// stable time step grows as s (sqrt(m/k') with m ~ s^3, k' ~ s). Friction, density and moduli
 /// are unchanged (the Mindlin stiffness 8 G* a scales as s by itself).
 struct FidelitySpec {
-  double coarse_grain = 1;   // 1, particle size factor s
-  double speed_factor = 1;   // 1, multiplies both platen speeds
+  double coarse_grain = 1; // 1, particle size factor s
+  double speed_factor = 1; // 1, multiplies both platen speeds
   static const std::array<dem::Field<FidelitySpec>, 2>& fields();
 };
 
@@ -94,9 +94,9 @@ struct TestSpec {
   CellSpec cell;
   ProtocolSpec protocol;
   FidelitySpec scaling;
-  std::vector<double> sigma_1;   // Pa, EPT consolidation stresses, increasing
-  double k0_stress = 50e3;       // Pa, K0 test target vertical stress
-  nlohmann::json source;         // the JSON this was read from (for records)
+  std::vector<double> sigma_1; // Pa, EPT consolidation stresses, increasing
+  double k0_stress = 50e3;     // Pa, K0 test target vertical stress
+  nlohmann::json source;       // the JSON this was read from (for records)
 
   /// The spec after coarse graining: what the simulation actually uses.
   TestSpec scaled() const;

@@ -21,7 +21,8 @@ StageRunner::StageRunner(std::string label, const ProtocolSpec& protocol, bool q
 
 void StageRunner::report(const Cell& cell, const std::string& stage, const std::string& status) {
   if (quiet_) return;
-  std::printf("%s %-14s t = %.4f s  %s\n", label_.c_str(), stage.c_str(), cell.world().time(), status.c_str());
+  std::printf("%s %-14s t = %.4f s  %s\n", label_.c_str(), stage.c_str(), cell.world().time(),
+              status.c_str());
   std::fflush(stdout);
 }
 
@@ -38,8 +39,8 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
   const std::uint64_t energy_check = 1000;
   const auto fail = [&](const std::string& what) {
     std::ostringstream s;
-    s << "stage '" << stage << "' failed at t = " << w.time() << " s (" << log.steps << " steps into the stage): "
-      << what;
+    s << "stage '" << stage << "' failed at t = " << w.time() << " s (" << log.steps
+      << " steps into the stage): " << what;
     return std::runtime_error(s.str());
   };
   try {
@@ -63,7 +64,8 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
         if (!(e < protocol_.max_specific_energy)) {
           std::ostringstream s;
           s << "the kinetic energy (" << e << " J/kg) exploded past " << protocol_.max_specific_energy
-            << " J/kg: the time step is too large for the contact stiffness, or bodies started inside each other";
+            << " J/kg: the time step is too large for the contact stiffness, or bodies started inside each "
+               "other";
           throw std::runtime_error(s.str());
         }
         const auto now = clock::now();
@@ -73,7 +75,8 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
           std::ostringstream s;
           s << "(" << static_cast<long>(static_cast<double>(log.steps) / el) << " steps/s";
           const double f = fraction ? fraction(cell) : -1;
-          if (f > 0.01 && f < 1) s << ", about " << static_cast<long>(el * (1 - f) / f) << " s left in the stage";
+          if (f > 0.01 && f < 1)
+            s << ", about " << static_cast<long>(el * (1 - f) / f) << " s left in the stage";
           s << ")";
           if (status) s << "  " << status(cell);
           report(cell, stage, s.str());
@@ -92,8 +95,8 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
   log.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   if (!quiet_) {
     std::ostringstream s;
-    s << "done: " << log.ended << " after " << log.end_time - log.start_time << " s, " << log.steps << " steps, "
-      << log.wall_seconds << " s wall";
+    s << "done: " << log.ended << " after " << log.end_time - log.start_time << " s, " << log.steps
+      << " steps, " << log.wall_seconds << " s wall";
     if (status) s << "  " << status(cell);
     report(cell, stage, s.str());
   }

@@ -41,9 +41,9 @@ struct StressAverage {
 };
 
 struct StageOptions {
-  double max_time;             // s simulated; past it the stage fails ...
+  double max_time;                // s simulated; past it the stage fails ...
   bool time_limit_is_end = false; // ... unless reaching it is a normal end (relaxation)
-  std::string cause;           // the likely cause named when the limit is hit
+  std::string cause;              // the likely cause named when the limit is hit
 };
 
 class StageRunner {
