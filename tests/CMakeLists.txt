@@ -30,3 +30,10 @@ doctest_discover_tests(calidem_calibration_tests TEST_PREFIX "calibration:" ADD_
 # figures, asserts nothing. Not a test: run it by hand.
 add_executable(calidem_bench_records bench_records.cpp)
 target_link_libraries(calidem_bench_records PRIVATE calidem_dem calidem_warnings)
+
+# Virtual lab tests at small scale (150 paired particles): seconds each, labelled "lab".
+file(GLOB lab_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lab/*.cpp)
+add_executable(calidem_lab_tests main.cpp ${lab_sources})
+target_link_libraries(calidem_lab_tests PRIVATE calidem_calibration calidem_warnings doctest::doctest)
+target_compile_definitions(calidem_lab_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doctest_discover_tests(calidem_lab_tests TEST_PREFIX "lab:" ADD_LABELS 0 PROPERTIES LABELS "lab")

@@ -31,6 +31,12 @@ struct Sampler {
     avg.clear();
     return true;
   }
+  /// Closes the last, partial interval: every curve ends at its stage's end.
+  void flush(Cell& c, Curve& curve) {
+    if (avg.steps == 0) return;
+    curve.push_back({c.world().time(), c.platen_z(), avg.mean_top(), avg.mean_bottom(), avg.mean_lateral()});
+    avg.clear();
+  }
 };
 
 } // namespace
@@ -152,13 +158,15 @@ StageLog confined_load(Cell& cell, const TestSpec& spec, StageRunner& runner, do
                ", height " + dem::format_number(1e3 * c.height()) + " mm";
       },
       [&](const Cell&) { return curve.empty() ? 0.0 : std::clamp(curve.back().top / target, 0.0, 1.0); });
+  sampler.flush(cell, curve);
   cell.set_platen_velocity(0);
   return log;
 }
 
 StageLog confined_unload(Cell& cell, const TestSpec& spec, StageRunner& runner, Curve& curve) {
   const double dt = cell.world().time_step();
-  Sampler sampler{steps_in(spec.protocol.sample_interval, dt), {}};
+  // Unloading is short (the recovery is elastic): sampled at the trigger interval.
+  Sampler sampler{steps_in(spec.protocol.trigger_interval, dt), {}};
   const std::uint64_t trigger = steps_in(spec.protocol.trigger_interval, dt);
   StressAverage window;
   cell.set_platen_velocity(spec.protocol.consolidation_speed);
@@ -174,6 +182,7 @@ StageLog confined_unload(Cell& cell, const TestSpec& spec, StageRunner& runner, 
         return s <= 0 ? "top platen free of load" : "";
       },
       [&](const Cell& c) { return "top " + kpa(c.top_stress()); });
+  sampler.flush(cell, curve);
   cell.set_platen_velocity(0);
   return log;
 }

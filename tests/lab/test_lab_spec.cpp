@@ -1,0 +1,96 @@
+// Test specs: presets, the coarse-graining laws, and bad input naming the field.
+#include "calibration/lab/ept.hpp"
+#include "calibration/lab/spec.hpp"
+#include "dem/input_error.hpp"
+#include "tests/temp_dir.hpp"
+
+#include <cmath>
+#include <doctest/doctest.h>
+#include <string>
+
+using namespace calidem::lab;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_test_spec(nlohmann::json::parse(text), "t.json");
+  } catch (const dem::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST_CASE("the full preset is the seed paper's setup") {
+  const TestSpec s = parse_test_spec(nlohmann::json::parse("{}"), "t.json");
+  CHECK(s.fidelity == "full");
+  CHECK(s.particles.count == 10000);
+  CHECK(s.particles.radius == 0.85e-3);
+  CHECK(s.contact.k1 == 1e5);
+  CHECK(s.contact.k2 == 4e6);
+  CHECK(s.protocol.time_step == 2.5e-6);
+  CHECK(s.protocol.consolidation_speed == 0.025);
+  CHECK(s.protocol.crush_speed == 0.005);
+  CHECK(s.cell.diameter == 0.040);
+  CHECK(s.sigma_1.size() == 5);
+  CHECK(s.scaled().particles.count == 10000);
+}
+
+TEST_CASE("coarse graining keeps contact forces proportional to s^2 at equal stress") {
+  TestSpec s = full_fidelity();
+  s.scaling.coarse_grain = 2;
+  s.scaling.speed_factor = 3;
+  s.contact.f0 = -1e-4;
+  const TestSpec t = s.scaled();
+  CHECK(t.particles.radius == doctest::Approx(2 * 0.85e-3));
+  CHECK(t.particles.count == 1250);
+  // F = k d^n with d ~ s: k1 d^1.5 ~ s^2 needs k1 ~ s^0.5.
+  CHECK(t.contact.k1 * std::pow(2.0, 1.5) == doctest::Approx(4 * s.contact.k1));
+  CHECK(t.contact.k2 == doctest::Approx(std::sqrt(2.0) * 4e6));
+  CHECK(t.contact.surface_energy == doctest::Approx(2 * s.contact.surface_energy));
+  CHECK(t.contact.f0 == doctest::Approx(4 * -1e-4));
+  CHECK(t.protocol.time_step == doctest::Approx(2 * 2.5e-6));
+  CHECK(t.protocol.crush_speed == doctest::Approx(0.015));
+  CHECK(t.contact.sliding_friction == s.contact.sliding_friction);
+  CHECK(t.scaled().particles.count == 1250); // scaling is applied once
+}
+
+TEST_CASE("a preset is overridden field by field") {
+  const TestSpec s = parse_test_spec(
+      nlohmann::json::parse(
+          R"({"fidelity": "reduced", "contact": {"surface_energy": 12.5}, "sigma_1_kPa": [10, 30]})"),
+      "t.json");
+  CHECK(s.fidelity == "reduced");
+  CHECK(s.scaling.coarse_grain == reduced_fidelity().scaling.coarse_grain);
+  CHECK(s.contact.surface_energy == 12.5);
+  CHECK(s.contact.k1 == 1e5);
+  CHECK(s.sigma_1 == std::vector<double>{10e3, 30e3});
+}
+
+TEST_CASE("bad specs name the file and field") {
+  CHECK(
+      error_of(R"({"contact": {"surface_energi": 8}})").find("t.json.contact.surface_energi: unknown key") ==
+      0);
+  CHECK(error_of(R"({"contact": {"poisson_ratio": 0.7}})").find("t.json.contact.poisson_ratio") == 0);
+  CHECK(error_of(R"({"contact": {"k2": 1e4}})").find("t.json.contact.k2") == 0);
+  CHECK(error_of(R"({"fidelity": "medium"})").find("t.json.fidelity") == 0);
+  CHECK(error_of(R"({"sigma_1_kPa": [20, 10]})").find("t.json.sigma_1_kPa[1]") == 0);
+  CHECK(error_of(R"({"sigma_1_kPa": [-5]})").find("t.json.sigma_1_kPa[0]") == 0);
+  CHECK(error_of(R"({"particles": {"count": 10.5}})").find("t.json.particles.count") == 0);
+  CHECK(error_of(R"({"protocol": {"time_step": 0}})").find("t.json.protocol.time_step") == 0);
+  CHECK(error_of(R"({"mould": {}})").find("t.json.mould: unknown key") == 0);
+  CHECK(error_of(R"({"seed": -1})").find("t.json.seed") == 0);
+}
+
+TEST_CASE("an output folder holding another configuration is refused") {
+  calidem::test::TempDir tmp;
+  TestSpec a = full_fidelity();
+  output::prepare(tmp.path("run"), a, "ept");
+  output::prepare(tmp.path("run"), a, "ept"); // the same: resumes
+  TestSpec b = a;
+  b.seed = 2;
+  CHECK_THROWS_AS(output::prepare(tmp.path("run"), b, "ept"), dem::InputError);
+  CHECK_THROWS_AS(output::prepare(tmp.path("run"), a, "k0"), dem::InputError);
+}
