@@ -170,7 +170,7 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path, "must be a JSON object");
   static const char* known[] = {"name",          "fidelity", "seed",     "threads", "particles",
                                 "contact",       "cell",     "protocol", "scaling", "sigma_1_kPa",
-                                "k0_stress_kPa", "comment",  "compare"};
+                                "k0_stress_kPa", "comment",  "compare", "reference"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
@@ -178,7 +178,7 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
       throw InputError(path + "." + it.key(),
                        "unknown key (allowed: name, fidelity, seed, threads, particles, "
                        "contact, cell, protocol, scaling, sigma_1_kPa, k0_stress_kPa, "
-                       "comment, compare)");
+                       "comment, compare, reference)");
   }
   const std::string fidelity = j.value("fidelity", std::string("full"));
   TestSpec s;
