@@ -9,6 +9,7 @@ add_library(calidem_calibration
   lab/provenance.cpp
   lab/spec.cpp
   lab/stage.cpp
+  report/study_report.cpp
 )
 target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE calidem_warnings)
 
@@ -18,6 +19,7 @@ add_executable(calidem
   cli/contact_curve.cpp
   cli/demo.cpp
   cli/lab_tests.cpp
+  cli/report.cpp
 )
 target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)
 

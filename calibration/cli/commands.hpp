@@ -13,5 +13,6 @@ int bench(const Args& args);
 int demo(const Args& args);
 int ept(const Args& args);
 int k0(const Args& args);
+int report(const Args& args);
 
 } // namespace calidem::cli

@@ -31,6 +31,9 @@ const Command commands[] = {
      "virtual K0 "
      "test (resumable)",
      calidem::cli::k0},
+    {"report", "report STUDY.json [--runs DIR] [--output DIR]   report of a lab-test study: flow functions, "
+               "bulk densities and K0 against the lab data and reference runs",
+     calidem::cli::report},
     {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
      calidem::cli::contact_curve},
     {"import-wpd",

@@ -168,9 +168,9 @@ void parse_section(const nlohmann::json& j, const std::string& path, const char*
 
 TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path, "must be a JSON object");
-  static const char* known[] = {"name",          "fidelity", "seed",     "threads", "particles",
-                                "contact",       "cell",     "protocol", "scaling", "sigma_1_kPa",
-                                "k0_stress_kPa", "comment",  "compare", "reference"};
+  static const char* known[] = {"name",          "fidelity", "seed",     "threads",  "particles",
+                                "contact",       "cell",     "protocol", "scaling",  "sigma_1_kPa",
+                                "k0_stress_kPa", "comment",  "compare",  "reference"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
@@ -205,7 +205,11 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   parse_section(j, path, "contact", ContactSpec::fields(), s.contact);
   parse_section(j, path, "cell", CellSpec::fields(), s.cell);
   parse_section(j, path, "protocol", ProtocolSpec::fields(), s.protocol);
+  const FidelitySpec preset_scaling = s.scaling;
   parse_section(j, path, "scaling", FidelitySpec::fields(), s.scaling);
+  if (s.scaling.coarse_grain != preset_scaling.coarse_grain ||
+      s.scaling.speed_factor != preset_scaling.speed_factor)
+    s.fidelity = "custom"; // a preset with its scaling changed is no longer that preset
   if (s.particles.count != std::round(s.particles.count))
     throw InputError(path + ".particles.count", "must be a whole number");
   if (s.contact.k2 < s.contact.k1)

@@ -1,0 +1,56 @@
+// calidem report STUDY.json --runs DIR --output OUT: the report of a lab-test study, from the
+// run folders that `calidem ept STUDY.json --output DIR` wrote. Copies each finished case's
+// summary next to the report, so the report folder holds every number it cites.
+#include "calibration/cli/args.hpp"
+#include "calibration/cli/commands.hpp"
+#include "calibration/lab/ept.hpp"
+#include "calibration/report/study_report.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace calidem::cli {
+
+int report(const Args& args) {
+  namespace fs = std::filesystem;
+  const auto a = parse_args(args, {"runs", "output"});
+  if (a.positional.size() != 1) throw dem::InputError("calidem report", "expects one STUDY.json argument");
+  const std::string file = a.positional[0];
+  const auto study = lab::output::read_json(file);
+  const std::string name = study.value("name", fs::path(file).stem().string());
+  const std::string runs = a.get("runs", (fs::path("runs") / name).string());
+  const std::string out = a.get("output", (fs::path("reports") / name).string());
+  auto r = report::study_report(study, file, runs);
+  std::string command = "calidem report";
+  for (const auto& s : args) command += " " + s;
+  r["command"] = command;
+  fs::create_directories(out);
+  for (const auto& c : r["cases"]) {
+    if (!c["complete"].get<bool>()) continue;
+    const fs::path dst = fs::path(out) / c["name"].get<std::string>();
+    fs::create_directories(dst);
+    fs::copy_file(fs::path(c["folder"].get<std::string>()) / "summary.json", dst / "summary.json",
+                  fs::copy_options::overwrite_existing);
+  }
+  lab::output::write_json((fs::path(out) / "report.json").string(), r);
+  std::printf("report of %s (%s) -> %s/report.json\n", file.c_str(),
+              r["complete"].get<bool>() ? "complete" : "INCOMPLETE", out.c_str());
+  for (const auto& c : r["cases"]) {
+    std::printf("  %s: %s\n", c["name"].get<std::string>().c_str(),
+                c["complete"].get<bool>() ? "finished" : "not finished");
+    if (c.contains("lab") && c["lab"].contains("flow_function"))
+      std::printf("    flow function vs lab (MC %.2f %%): R^2 %.3f, rms residual %.2f kPa\n",
+                  c["lab"]["flow_function"]["lab_mc_percent"].get<double>(),
+                  c["lab"]["flow_function"]["r2_sim_vs_lab"].get<double>(),
+                  c["lab"]["flow_function"]["rms_residual_kPa"].get<double>());
+    if (c.contains("fidelity_check") && c["fidelity_check"]["complete"].get<bool>())
+      std::printf(
+          "    vs reference: max |dev| sigma_u %.1f %%, bulk density %.1f %%, cost %.3f of the reference\n",
+          100 * c["fidelity_check"]["max_abs_sigma_u_deviation"].get<double>(),
+          100 * c["fidelity_check"]["max_abs_bulk_density_deviation"].get<double>(),
+          c["fidelity_check"]["cost"]["fraction_of_reference"].get<double>());
+  }
+  return 0;
+}
+
+} // namespace calidem::cli

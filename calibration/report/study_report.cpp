@@ -1,0 +1,221 @@
+#include "calibration/report/study_report.hpp"
+
+#include "calibration/data/lab_data.hpp"
+#include "calibration/lab/ept.hpp"
+#include "calibration/lab/provenance.hpp"
+#include "dem/input_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+namespace calidem::report {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double at) {
+  if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+  if (x.size() == 1) return y[0];
+  std::size_t i = 1;
+  while (i + 1 < x.size() && x[i] < at) ++i;
+  const double w = (at - x[i - 1]) / (x[i] - x[i - 1]);
+  return (1 - w) * y[i - 1] + w * y[i];
+}
+
+namespace {
+
+std::vector<double> column(const json& levels, const char* key) {
+  std::vector<double> v;
+  for (const auto& l : levels) v.push_back(l.at(key).get<double>());
+  return v;
+}
+
+/// The moisture entry nearest to `mc` that has a measurement of the given kind.
+template <class Has> const data::MoistureData* nearest(const data::LabDataset& d, double mc, Has has) {
+  const data::MoistureData* best = nullptr;
+  for (const auto& m : d.moisture)
+    if (has(m) && (!best || std::abs(m.mc_percent - mc) < std::abs(best->mc_percent - mc))) best = &m;
+  return best;
+}
+
+json compare_with_lab(const json& summary, const json& compare, const std::string& where) {
+  if (!compare.is_object() || !compare.contains("lab_data") || !compare.contains("mc_percent"))
+    throw dem::InputError(where, "needs \"lab_data\" (a file) and \"mc_percent\"");
+  const auto d = data::load_lab_data(compare["lab_data"].get<std::string>());
+  const double mc = compare["mc_percent"];
+  const auto& levels = summary.at("levels");
+  const auto s1 = column(levels, "sigma_1_kPa"), su = column(levels, "sigma_u_kPa");
+  const auto rho = column(levels, "bulk_density_kg_m3");
+  json out = {{"lab_data", compare["lab_data"]}, {"material", d.material.name}, {"mc_percent", mc}};
+
+  // Flow function: the simulated sigma_u interpolated at each lab sigma_1.
+  const auto* ff = nearest(d, mc, [](const data::MoistureData& m) { return !m.flow_function.empty(); });
+  if (ff) {
+    json pts = json::array();
+    double ss_res = 0, ss_tot = 0, mean = 0, chi2 = 0;
+    int n = 0;
+    for (const auto& p : ff->flow_function.front().points) mean += p.sigma_u / 1e3, ++n;
+    mean /= std::max(n, 1);
+    for (const auto& p : ff->flow_function.front().points) {
+      const double sim = interpolate(s1, su, p.sigma_1 / 1e3), lab = p.sigma_u / 1e3,
+                   u = p.sigma_u_uncertainty / 1e3;
+      const bool outside = p.sigma_1 / 1e3 < s1.front() || p.sigma_1 / 1e3 > s1.back();
+      pts.push_back({{"sigma_1_kPa", p.sigma_1 / 1e3},
+                     {"lab_sigma_u_kPa", lab},
+                     {"lab_uncertainty_kPa", u},
+                     {"sim_sigma_u_kPa", sim},
+                     {"residual_kPa", sim - lab},
+                     {"relative_deviation", (sim - lab) / lab},
+                     {"extrapolated", outside}});
+      ss_res += (sim - lab) * (sim - lab);
+      ss_tot += (lab - mean) * (lab - mean);
+      chi2 += u > 0 ? (sim - lab) * (sim - lab) / (u * u) : 0;
+    }
+    out["flow_function"] = {{"lab_mc_percent", ff->mc_percent},
+                            {"lab_reference", ff->flow_function.front().info.reference},
+                            {"points", pts},
+                            {"r2_sim_vs_lab", ss_tot > 0 ? 1 - ss_res / ss_tot : 1.0},
+                            {"rms_residual_kPa", std::sqrt(ss_res / std::max(n, 1))},
+                            {"chi2_per_point", chi2 / std::max(n, 1)}};
+  }
+  // Bulk density at the simulated levels, against the nearest moisture content measured.
+  const auto* bd = nearest(d, mc, [](const data::MoistureData& m) { return m.bulk_density.has_value(); });
+  if (bd) {
+    std::vector<double> ls, lr;
+    for (const auto& p : bd->bulk_density->points) ls.push_back(p.sigma_1 / 1e3), lr.push_back(p.density);
+    json pts = json::array();
+    for (std::size_t k = 0; k < s1.size(); ++k) {
+      const double lab = interpolate(ls, lr, s1[k]);
+      pts.push_back({{"sigma_1_kPa", s1[k]},
+                     {"sim_kg_m3", rho[k]},
+                     {"lab_kg_m3", lab},
+                     {"lab_uncertainty_kg_m3", bd->bulk_density->points.front().density_uncertainty},
+                     {"relative_deviation", (rho[k] - lab) / lab}});
+    }
+    out["bulk_density"] = {{"lab_mc_percent", bd->mc_percent},
+                           {"note",
+                            "the lab's bulk densities were measured at other moisture contents than the "
+                            "flow functions; the nearest is used"},
+                           {"points", pts}};
+  }
+  const auto* k0 = nearest(d, mc, [](const data::MoistureData& m) { return m.k0.has_value(); });
+  if (k0 && summary.contains("k0_from_loading") && !summary["k0_from_loading"].is_null())
+    out["k0"] = {{"lab_mc_percent", k0->mc_percent},
+                 {"lab_k0", k0->k0->k0},
+                 {"lab_uncertainty", k0->k0->k0_uncertainty},
+                 {"lab_vertical_stress_kPa", k0->k0->vertical_stress / 1e3},
+                 {"sim_k0", summary["k0_from_loading"]["K"]},
+                 {"sim_vertical_stress_kPa", summary["k0_from_loading"]["vertical_stress_kPa"]}};
+  return out;
+}
+
+json compare_with_reference(const json& summary, const std::string& reference) {
+  const std::string path = (fs::path(reference) / "summary.json").string();
+  if (!fs::exists(path))
+    return {{"reference", reference}, {"complete", false}, {"note", "the reference run has not finished"}};
+  const json ref = lab::output::read_json(path);
+  const auto& a = summary.at("levels");
+  const auto& b = ref.at("levels");
+  json pts = json::array();
+  double worst_su = 0, worst_rho = 0;
+  for (const auto& la : a)
+    for (const auto& lb : b) {
+      if (la.at("sigma_1_kPa") != lb.at("sigma_1_kPa")) continue;
+      const double dsu = (la.at("sigma_u_kPa").get<double>() - lb.at("sigma_u_kPa").get<double>()) /
+                         lb.at("sigma_u_kPa").get<double>();
+      const double drho =
+          (la.at("bulk_density_kg_m3").get<double>() - lb.at("bulk_density_kg_m3").get<double>()) /
+          lb.at("bulk_density_kg_m3").get<double>();
+      worst_su = std::max(worst_su, std::abs(dsu));
+      worst_rho = std::max(worst_rho, std::abs(drho));
+      pts.push_back({{"sigma_1_kPa", la.at("sigma_1_kPa")},
+                     {"sigma_u_kPa", la.at("sigma_u_kPa")},
+                     {"reference_sigma_u_kPa", lb.at("sigma_u_kPa")},
+                     {"sigma_u_deviation", dsu},
+                     {"bulk_density_kg_m3", la.at("bulk_density_kg_m3")},
+                     {"reference_bulk_density_kg_m3", lb.at("bulk_density_kg_m3")},
+                     {"bulk_density_deviation", drho}});
+    }
+  json out = {{"reference", reference},
+              {"complete", true},
+              {"points", pts},
+              {"max_abs_sigma_u_deviation", worst_su},
+              {"max_abs_bulk_density_deviation", worst_rho}};
+  if (!summary["k0_from_loading"].is_null() && !ref["k0_from_loading"].is_null()) {
+    const double k = summary["k0_from_loading"]["K"], kr = ref["k0_from_loading"]["K"];
+    out["k0"] = {{"k0", k}, {"reference_k0", kr}, {"deviation", (k - kr) / kr}};
+  }
+  const double wall = summary["cost"]["wall_s"], wall_ref = ref["cost"]["wall_s"];
+  out["cost"] = {
+      {"wall_s", wall}, {"reference_wall_s", wall_ref}, {"fraction_of_reference", wall / wall_ref}};
+  return out;
+}
+
+} // namespace
+
+json study_report(const json& study, const std::string& study_file, const std::string& runs_dir) {
+  if (!study.contains("cases") || !study["cases"].is_array())
+    throw dem::InputError(study_file + ".cases", "a study report needs the study's cases");
+  json cases = json::array();
+  bool complete = true;
+  for (std::size_t i = 0; i < study["cases"].size(); ++i) {
+    const json& c = study["cases"][i];
+    const std::string where = study_file + ".cases[" + std::to_string(i) + "]";
+    const std::string name = c.at("name");
+    const fs::path folder = fs::path(runs_dir) / name;
+    json entry = {{"name", name}, {"folder", folder.string()}};
+    const fs::path summary_path = folder / "summary.json";
+    if (!fs::exists(summary_path)) {
+      complete = false;
+      json done = json::array();
+      for (int k = 0; k < 64; ++k)
+        if (fs::exists(folder / ("level_" + std::to_string(k) + ".json")))
+          done.push_back(
+              lab::output::read_json((folder / ("level_" + std::to_string(k) + ".json")).string()));
+      entry["complete"] = false;
+      entry["finished_levels"] = json::array();
+      for (const auto& l : done)
+        entry["finished_levels"].push_back({{"sigma_1_kPa", l["sigma_1_kPa"]},
+                                            {"sigma_u_kPa", l["sigma_u_kPa"]},
+                                            {"bulk_density_kg_m3", l["bulk_density_kg_m3"]}});
+      cases.push_back(entry);
+      continue;
+    }
+    const json s = lab::output::read_json(summary_path.string());
+    entry["complete"] = true;
+    entry["fidelity"] = s["fidelity"];
+    entry["particles"] = s["particles"];
+    entry["surface_energy_J_m2"] = s["spec"]["contact"]["surface_energy"];
+    entry["flow_function"] = s["flow_function"];
+    json levels = json::array();
+    for (const auto& l : s["levels"])
+      levels.push_back({{"sigma_1_kPa", l["sigma_1_kPa"]},
+                        {"sigma_u_kPa", l["sigma_u_kPa"]},
+                        {"peak_strain", l["peak_strain"]},
+                        {"bulk_density_kg_m3", l["bulk_density_kg_m3"]},
+                        {"lateral_ratio", l["lateral_ratio"]},
+                        {"aspect_ratio", l["aspect_ratio"]},
+                        {"confined_strain", l["confined_strain"]},
+                        {"crush_ended", l["crush_ended"]}});
+    entry["levels"] = levels;
+    entry["k0_from_loading"] = s["k0_from_loading"];
+    entry["cost"] = s["cost"];
+    entry["built_by_commits"] = s["built_by_commits"];
+    if (c.contains("compare")) entry["lab"] = compare_with_lab(s, c["compare"], where + ".compare");
+    if (c.contains("reference"))
+      entry["fidelity_check"] = compare_with_reference(s, c["reference"].get<std::string>());
+    cases.push_back(entry);
+  }
+  return {{"report", "lab-test study"},
+          {"study", study_file},
+          {"study_config", study},
+          {"runs", runs_dir},
+          {"complete", complete},
+          {"provenance", lab::provenance()},
+          {"units", "stresses kPa, densities kg/m^3, times s; deviations relative (0.1 = 10 %)"},
+          {"cases", cases}};
+}
+
+} // namespace calidem::report

@@ -1,0 +1,73 @@
+// Study reports from run folders: comparison with lab data and with a reference run, and an
+// unfinished case reported as such.
+#include "calibration/lab/ept.hpp"
+#include "calibration/report/study_report.hpp"
+#include "tests/temp_dir.hpp"
+
+#include <doctest/doctest.h>
+#include <filesystem>
+
+using nlohmann::json;
+
+namespace {
+
+json level(double s1, double su, double rho) {
+  return {{"sigma_1_kPa", s1},    {"sigma_u_kPa", su},   {"bulk_density_kg_m3", rho}, {"peak_strain", 0.01},
+          {"lateral_ratio", 0.4}, {"aspect_ratio", 1.3}, {"confined_strain", 0.2},    {"crush_ended", "x"}};
+}
+
+json summary(double scale, double k0, double wall) {
+  json levels = json::array();
+  for (double s1 : {20.0, 60.0, 100.0}) levels.push_back(level(s1, scale * (0.1 * s1 + 1), 2000 + 5 * s1));
+  return {{"fidelity", "full"},
+          {"particles", 100},
+          {"spec", {{"contact", {{"surface_energy", 8}}}}},
+          {"flow_function", json::object()},
+          {"levels", levels},
+          {"k0_from_loading", {{"K", k0}, {"vertical_stress_kPa", 50}}},
+          {"cost", {{"wall_s", wall}}},
+          {"built_by_commits", json::array({"abc"})}};
+}
+
+} // namespace
+
+TEST_CASE("interpolation is linear and extends the end segments") {
+  const std::vector<double> x{20, 60, 100}, y{3, 7, 11};
+  CHECK(calidem::report::interpolate(x, y, 40) == doctest::Approx(5));
+  CHECK(calidem::report::interpolate(x, y, 10) == doctest::Approx(2));
+  CHECK(calidem::report::interpolate(x, y, 120) == doctest::Approx(13));
+}
+
+TEST_CASE("a study report compares with the lab and the reference and flags unfinished cases") {
+  calidem::test::TempDir tmp;
+  namespace fs = std::filesystem;
+  fs::create_directories(tmp.path("runs/full"));
+  fs::create_directories(tmp.path("runs/reduced"));
+  fs::create_directories(tmp.path("runs/unfinished"));
+  calidem::lab::output::write_json(tmp.path("runs/full/summary.json"), summary(1.0, 0.40, 100));
+  calidem::lab::output::write_json(tmp.path("runs/reduced/summary.json"), summary(1.1, 0.44, 10));
+  calidem::lab::output::write_json(tmp.path("runs/unfinished/level_0.json"), level(20, 3, 2100));
+  const std::string lab = std::string(CALIDEM_SOURCE_DIR) + "/experiments_data/kprs.json";
+  const json study = {{"cases",
+                       {{{"name", "full"}, {"compare", {{"lab_data", lab}, {"mc_percent", 1}}}},
+                        {{"name", "reduced"}, {"reference", tmp.path("runs/full")}},
+                        {{"name", "unfinished"}}}}};
+  const json r = calidem::report::study_report(study, "s.json", tmp.path("runs"));
+  CHECK_FALSE(r["complete"].get<bool>());
+  const auto& full = r["cases"][0];
+  // KPRS MC 1 %: lab sigma_u 6.6 kPa at 57.9 kPa; simulated 0.1 sigma_1 + 1 = 6.79 there.
+  const auto& p = full["lab"]["flow_function"]["points"][2];
+  CHECK(p["sigma_1_kPa"].get<double>() == doctest::Approx(57.9));
+  CHECK(p["sim_sigma_u_kPa"].get<double>() == doctest::Approx(6.79));
+  CHECK(p["residual_kPa"].get<double>() == doctest::Approx(0.19));
+  CHECK(full["lab"]["k0"]["lab_k0"].get<double>() == doctest::Approx(0.241)); // nearest MC 0.2 %
+  const auto& fc = r["cases"][1]["fidelity_check"];
+  CHECK(fc["max_abs_sigma_u_deviation"].get<double>() == doctest::Approx(0.1));
+  CHECK(fc["max_abs_bulk_density_deviation"].get<double>() == doctest::Approx(0.0));
+  CHECK(fc["k0"]["deviation"].get<double>() == doctest::Approx(0.1));
+  CHECK(fc["cost"]["fraction_of_reference"].get<double>() == doctest::Approx(0.1));
+  const auto& u = r["cases"][2];
+  CHECK_FALSE(u["complete"].get<bool>());
+  CHECK(u["finished_levels"].size() == 1);
+  CHECK_FALSE(u.contains("flow_function"));
+}
