@@ -11,6 +11,14 @@ namespace dem {
 
 using Index = std::uint32_t;
 
+enum class RotationKind : std::uint8_t {
+  general,        // three different moments, or spheres off the symmetry axis
+  centred_sphere, // one sphere at the centre of mass, equal moments
+  axial_x,        // axisymmetric about body axis x (or y, z), every sphere on that axis
+  axial_y,
+  axial_z,
+};
+
 struct Bodies {
   // State (what a checkpoint must hold).
   std::vector<Vec3> position;         // m, centre of mass
@@ -23,9 +31,10 @@ struct Bodies {
   std::vector<Index> id;               // insertion order: stable when bodies are reordered in memory
   std::vector<Index> template_id;      // which BodyTemplate it was made from
   std::vector<Index> first_sphere;     // size() + 1 entries
-  // 1 for a single sphere at the centre of mass: omega = L / I and the sphere sits at the body
-  // centre, so the step skips the frame rotations (a fast path, same result to roundoff).
-  std::vector<std::uint8_t> centred_sphere;
+  // How the step moves the body's frame (fast paths, same result to roundoff): a single sphere at
+  // the centre of mass needs no frame at all (omega = L / I); an axisymmetric body whose spheres
+  // lie on its symmetry axis (paired particles) needs only that axis, one column of the rotation.
+  std::vector<RotationKind> rotation_kind;
   // Derived each step.
   std::vector<Vec3> angular_velocity; // rad/s, world frame
   std::vector<Vec3> force;            // N

@@ -100,6 +100,40 @@ inline Quat rotate_free_splitting(const Quat& q, const Vec3& L_world, const Vec3
   return rigid_detail::renormalized(r);
 }
 
+/// Body axis k in world coordinates: column k of the rotation matrix of the unit quaternion q
+/// (9 multiplications instead of a full vector rotation).
+inline Vec3 body_axis(const Quat& q, int k) {
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  switch (k) {
+  case 0:
+    return {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)};
+  case 1:
+    return {2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)};
+  default:
+    return {2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)};
+  }
+}
+
+/// Exact torque-free step of an axisymmetric body: moment i_s about body axis s, i_t across it.
+/// H = |pi|^2 / (2 I_t) + pi_s^2 (1/I_s - 1/I_t) / 2. The two terms commute (|pi|^2 is a
+/// Casimir), so the exact flow is a world rotation about L by |L| dt / I_t composed with a body
+/// rotation about s by pi_s (1/I_s - 1/I_t) dt (pi_s = L . axis_s is constant under both).
+inline Quat rotate_axisymmetric(const Quat& q, const Vec3& L_world, int s, double i_s, double i_t,
+                                double dt) {
+  const double spin = body_axis(q, s).dot(L_world) * (1.0 / i_s - 1.0 / i_t) * dt;
+  double sn, cs;
+  rigid_detail::sin_cos(0.5 * spin, sn, cs);
+  Quat body(cs, 0, 0, 0);
+  body.vec()[s] = sn;
+  return rigid_detail::renormalized(rigid_detail::rotation_quat(L_world * (dt / i_t)) * q * body);
+}
+
+/// omega = R I^-1 R^T L for an axisymmetric body whose symmetry axis is `axis` (world, unit):
+/// I^-1 = 1/I_t + (1/I_s - 1/I_t) axis axis^T, no frame rotations needed.
+inline Vec3 axisymmetric_angular_velocity(const Vec3& axis, const Vec3& L_world, double i_s, double i_t) {
+  return L_world / i_t + ((1.0 / i_s - 1.0 / i_t) * axis.dot(L_world)) * axis;
+}
+
 /// Advances orientation q (body->world) over dt with the world angular momentum L held fixed
 /// (torque-free); returns the new unit quaternion. principal_inertia in kg m^2.
 /// Spheres and axisymmetric bodies (two equal moments, e.g. paired spheres) are advanced by the
@@ -115,18 +149,8 @@ inline Quat rotate_free(const Quat& q, const Vec3& L_world, const Vec3& principa
   }
   const bool eq12 = equal_moments(m.y(), m.z()), eq02 = equal_moments(m.x(), m.z());
   if (eq12 || eq02 || equal_moments(m.x(), m.y())) {
-    // Axisymmetric, symmetry axis s with moment I_s, transverse moment I_t:
-    // H = |pi|^2 / (2 I_t) + pi_s^2 (1/I_s - 1/I_t) / 2. The two terms commute (|pi|^2 is a
-    // Casimir), so the exact flow is a world rotation about L by |L| dt / I_t composed with a
-    // body rotation about s by pi_s (1/I_s - 1/I_t) dt (pi_s is constant under both).
     const int s = eq12 ? 0 : (eq02 ? 1 : 2);
-    const double transverse = 0.5 * (m.sum() - m[s]);
-    const double spin = (q.conjugate() * L_world)[s] * (1.0 / m[s] - 1.0 / transverse) * dt;
-    double sn, cs;
-    rigid_detail::sin_cos(0.5 * spin, sn, cs);
-    Quat body(cs, 0, 0, 0);
-    body.vec()[s] = sn;
-    return rigid_detail::renormalized(rotation_quat(L_world * (dt / transverse)) * q * body);
+    return rotate_axisymmetric(q, L_world, s, m[s], 0.5 * (m.sum() - m[s]), dt);
   }
   return rotate_free_splitting(q, L_world, principal_inertia, dt);
 }

@@ -20,11 +20,23 @@ std::string seconds(double t) {
   return s.str();
 }
 
-/// A single sphere at the centre of mass: the step's fast path (omega = L / I, no frame rotations).
-bool is_centred_sphere(const BodyTemplate& t) {
-  const Vec3& inertia = t.principal_inertia;
-  return t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() && inertia.x() == inertia.y() &&
-         inertia.y() == inertia.z();
+/// Which fast path of the step a body of template t takes (see RotationKind).
+RotationKind rotation_kind(const BodyTemplate& t) {
+  const Vec3& m = t.principal_inertia;
+  if (t.spheres.size() == 1 && t.spheres[0].offset == Vec3::Zero() && m.x() == m.y() && m.y() == m.z())
+    return RotationKind::centred_sphere;
+  for (int s = 0; s < 3; ++s) {
+    const int a = (s + 1) % 3, b = (s + 2) % 3;
+    if (m[a] != m[b] || m[s] == m[a]) continue;
+    bool on_axis = true;
+    for (const auto& cs : t.spheres) on_axis = on_axis && cs.offset[a] == 0 && cs.offset[b] == 0;
+    if (on_axis) return static_cast<RotationKind>(static_cast<int>(RotationKind::axial_x) + s);
+  }
+  return RotationKind::general;
+}
+
+int axial_index(RotationKind k) {
+  return static_cast<int>(k) - static_cast<int>(RotationKind::axial_x);
 }
 
 } // namespace
@@ -90,7 +102,7 @@ Index World::add_body(Index template_id, const Vec3& position, const Quat& orien
     spheres_.torque.push_back(Vec3::Zero());
   }
   bodies_.first_sphere.push_back(static_cast<Index>(spheres_.size()));
-  bodies_.centred_sphere.push_back(is_centred_sphere(t));
+  bodies_.rotation_kind.push_back(rotation_kind(t));
   update_spheres(b);
   ready_ = false;
   return b;
@@ -102,6 +114,13 @@ void World::set_time_step(double dt) {
   ready_ = false;
 }
 
+void World::set_guards(double safe_fraction, double max_overlap) {
+  if (!(safe_fraction > 0 && safe_fraction <= 1)) throw InputError("safe_fraction", "must be in (0, 1]");
+  if (!(max_overlap > 0 && max_overlap <= 2)) throw InputError("max_overlap", "must be in (0, 2] radii");
+  settings_.safe_fraction = safe_fraction;
+  settings_.max_overlap = max_overlap;
+}
+
 std::size_t World::add_wall(Wall w) {
   walls_.push_back(std::move(w));
   ready_ = false;
@@ -109,7 +128,15 @@ std::size_t World::add_wall(Wall w) {
 }
 
 Vec3 World::body_angular_velocity(std::size_t b) const {
-  if (bodies_.centred_sphere[b]) return bodies_.angular_momentum[b] / bodies_.principal_inertia[b].x();
+  const RotationKind kind = bodies_.rotation_kind[b];
+  if (kind == RotationKind::centred_sphere)
+    return bodies_.angular_momentum[b] / bodies_.principal_inertia[b].x();
+  if (kind != RotationKind::general) {
+    const int s = axial_index(kind);
+    const Vec3& m = bodies_.principal_inertia[b];
+    return axisymmetric_angular_velocity(body_axis(bodies_.orientation[b], s), bodies_.angular_momentum[b],
+                                         m[s], m[(s + 1) % 3]);
+  }
   return angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
 }
 
@@ -117,11 +144,23 @@ void World::update_spheres(std::size_t b) {
   const Vec3& x = bodies_.position[b];
   const Vec3& v = bodies_.velocity[b];
   const Vec3& w = bodies_.angular_velocity[b];
-  if (bodies_.centred_sphere[b]) {
+  const RotationKind kind = bodies_.rotation_kind[b];
+  if (kind == RotationKind::centred_sphere) {
     const Index s = bodies_.first_sphere[b];
     spheres_.position[s] = x;
     spheres_.velocity[s] = v;
     spheres_.omega[s] = w;
+    return;
+  }
+  if (kind != RotationKind::general) {
+    const int k = axial_index(kind);
+    const Vec3 axis = body_axis(bodies_.orientation[b], k);
+    for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
+      const Vec3 arm = spheres_.offset[s][k] * axis;
+      spheres_.position[s] = x + arm;
+      spheres_.velocity[s] = v + w.cross(arm);
+      spheres_.omega[s] = w;
+    }
     return;
   }
   const Quat& q = bodies_.orientation[b];
@@ -264,7 +303,7 @@ void World::reorder_bodies() {
   permute(b.principal_inertia, order);
   permute(b.id, order);
   permute(b.template_id, order);
-  permute(b.centred_sphere, order);
+  permute(b.rotation_kind, order);
   permute(b.angular_velocity, order);
   permute(b.force, order);
   permute(b.torque, order);
@@ -311,8 +350,16 @@ void World::step() {
     bodies_.velocity[b] += (half / bodies_.mass[b]) * bodies_.force[b];
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
     bodies_.position[b] += dt * bodies_.velocity[b];
-    bodies_.orientation[b] =
-        rotate_free(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b], dt);
+    const RotationKind kind = bodies_.rotation_kind[b];
+    if (kind == RotationKind::axial_x || kind == RotationKind::axial_y || kind == RotationKind::axial_z) {
+      const int k = axial_index(kind);
+      const Vec3& m = bodies_.principal_inertia[b];
+      bodies_.orientation[b] = rotate_axisymmetric(bodies_.orientation[b], bodies_.angular_momentum[b], k,
+                                                   m[k], m[(k + 1) % 3], dt);
+    } else {
+      bodies_.orientation[b] =
+          rotate_free(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b], dt);
+    }
     bodies_.angular_velocity[b] = body_angular_velocity(b);
     update_spheres(b);
   }
@@ -369,7 +416,7 @@ World World::restore(ContactModel model, WorldState s) {
     const BodyTemplate& t = w.templates_[b.template_id[k]];
     o.mass.push_back(t.mass);
     o.principal_inertia.push_back(t.principal_inertia);
-    o.centred_sphere.push_back(is_centred_sphere(t));
+    o.rotation_kind.push_back(rotation_kind(t));
     for (const auto& cs : t.spheres) {
       sp.body.push_back(static_cast<Index>(k));
       sp.offset.push_back(cs.offset);

@@ -93,6 +93,8 @@ public:
   double time_step() const { return settings_.time_step; }
   /// Changes the step between stages (checked against the safe limit at the next step).
   void set_time_step(double dt);
+  /// Changes the guards of WorldSettings (safe_fraction, max_overlap), e.g. after a restore.
+  void set_guards(double safe_fraction, double max_overlap);
   const WorldSettings& settings() const { return settings_; }
 
   const Bodies& bodies() const { return bodies_; }

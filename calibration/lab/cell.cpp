@@ -37,6 +37,7 @@ Cell::Cell(const TestSpec& spec, dem::World world)
       band_fraction_(spec.cell.lateral_band), world_(std::move(world)) {
   if (world_.walls().size() != 3 || world_.templates().size() != 1)
     throw std::runtime_error("cell: the restored World is not a test cell (walls base, mould, platen)");
+  world_.set_guards(safe_fraction, max_overlap);
 }
 
 namespace {

@@ -46,6 +46,14 @@ public:
 
   static constexpr std::size_t base_wall = 0, mould_wall = 1, platen_wall = 2;
 
+  // The kernel's guards are for catching bad input. In a cell consolidated to 100 kPa the soft
+  // meso-scale particles of Table 2 (E = 6.13 MPa, k1 = 1e5 N/m^1.5) legitimately overlap up to
+  // about half a radius in force chains (overlap / R does not change with coarse graining), so
+  // the cell allows overlaps up to one radius, and a step up to half sqrt(m*/k) at the largest
+  // overlap (velocity Verlet is stable below 2; the paper's 2.5e-6 s is 0.1 of its nominal one).
+  static constexpr double max_overlap = 1.0;   // of the smaller radius
+  static constexpr double safe_fraction = 0.5; // of sqrt(m*/k)
+
 private:
   double diameter_, area_, band_fraction_;
   dem::World world_;

@@ -191,7 +191,7 @@ TEST_CASE("checkpoint round trip: every field comes back bitwise") {
   CHECK(same_array(p.id, q.id));
   CHECK(same_array(p.template_id, q.template_id));
   CHECK(same_array(p.first_sphere, q.first_sphere));
-  CHECK(same_array(p.centred_sphere, q.centred_sphere));
+  CHECK(same_array(p.rotation_kind, q.rotation_kind));
   CHECK(same_array(p.angular_velocity, q.angular_velocity));
   CHECK(same_array(p.force, q.force));
   CHECK(same_array(p.torque, q.torque));
