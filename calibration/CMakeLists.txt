@@ -1,5 +1,18 @@
 # The calibration layer as a library, so that the tests link exactly what the program runs.
+find_package(NLopt CONFIG REQUIRED)
+
 add_library(calidem_calibration
+  calib/calibrate.cpp
+  calib/history.cpp
+  calib/lab_test_model.cpp
+  calib/map_fit.cpp
+  calib/misfit.cpp
+  calib/parameters.cpp
+  calib/sensitivity.cpp
+  calib/sensitivity_study.cpp
+  calib/sha256.cpp
+  calib/standin_model.cpp
+  calib/study.cpp
   data/lab_data.cpp
   data/wpd_import.cpp
   lab/cell.cpp
@@ -11,17 +24,23 @@ add_library(calidem_calibration
   lab/stage.cpp
   report/study_report.cpp
 )
-target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE calidem_warnings)
+target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
 
 add_executable(calidem
   cli/main.cpp
   cli/bench.cpp
+  cli/calibrate.cpp
   cli/contact_curve.cpp
   cli/demo.cpp
   cli/lab_tests.cpp
+  cli/map.cpp
+  cli/plot.cpp
   cli/report.cpp
+  cli/sensitivity.cpp
 )
 target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)
+# `calidem plot` finds scripts/plot_report.py in the source tree it was built from.
+target_compile_definitions(calidem PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The git commit of the build, for reports and run folders (regenerated at every build).
 add_custom_target(calidem_git_commit

@@ -26,6 +26,14 @@ target_link_libraries(calidem_calibration_tests PRIVATE calidem_calibration cali
 target_compile_definitions(calidem_calibration_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(calidem_calibration_tests TEST_PREFIX "calibration:" ADD_LABELS 0 PROPERTIES LABELS "unit")
 
+# Calibration machinery (study files, misfit, NLopt search with history and resume, map, sensitivity)
+# on the analytic stand-in model: fast, so labelled "unit" and also run under the sanitizers.
+file(GLOB calib_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calib/*.cpp)
+add_executable(calidem_calib_tests main.cpp ${calib_sources})
+target_link_libraries(calidem_calib_tests PRIVATE calidem_calibration calidem_warnings doctest::doctest)
+target_compile_definitions(calidem_calib_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doctest_discover_tests(calidem_calib_tests TEST_PREFIX "calib:" ADD_LABELS 0 PROPERTIES LABELS "unit")
+
 # Cost of the simulation records (a snapshot of 20,000 spheres, a time-series sample): prints the
 # figures, asserts nothing. Not a test: run it by hand.
 add_executable(calidem_bench_records bench_records.cpp)

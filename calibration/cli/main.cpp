@@ -31,9 +31,28 @@ const Command commands[] = {
      "virtual K0 "
      "test (resumable)",
      calidem::cli::k0},
-    {"report", "report STUDY.json [--runs DIR] [--output DIR]   report of a lab-test study: flow functions, "
-               "bulk densities and K0 against the lab data and reference runs",
+    {"report",
+     "report STUDY.json [--runs DIR] [--output DIR]   report of a lab-test study: flow functions, "
+     "bulk densities and K0 against the lab data and reference runs",
      calidem::cli::report},
+    {"plot",
+     "plot REPORT.json   figures (PNG, SVG) and summary.md of a study report, next to it (needs matplotlib)",
+     calidem::cli::plot},
+    {"calibrate",
+     "calibrate STUDY.json [--runs DIR] [--reports DIR] [--max-evaluations N] [--progress 0|1]   fit contact "
+     "parameters to lab data (resumable; exit 3 when stopped early)",
+     calidem::cli::calibrate},
+    {"map",
+     "map REPORT.json [--output FILE]   surface energy against moisture content from a calibration report",
+     calidem::cli::map},
+    {"predict",
+     "predict --map FILE --mc PCT [--form saturating|linear] [--extrapolate 0|1]   surface energy at a "
+     "moisture "
+     "content",
+     calidem::cli::predict},
+    {"sensitivity",
+     "sensitivity STUDY.json [--runs DIR] [--reports DIR]   Morris and LHS/Spearman sensitivity",
+     calidem::cli::sensitivity},
     {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
      calidem::cli::contact_curve},
     {"import-wpd",

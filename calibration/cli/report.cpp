@@ -1,6 +1,7 @@
 // calidem report STUDY.json --runs DIR --output OUT: the report of a lab-test study, from the
 // run folders that `calidem ept STUDY.json --output DIR` wrote. Copies each finished case's
-// summary next to the report, so the report folder holds every number it cites.
+// summary next to the report, so the report folder holds every number it cites, and draws the
+// figures and summary.md (calidem plot) when matplotlib is installed.
 #include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
 #include "calibration/lab/ept.hpp"
@@ -50,6 +51,16 @@ int report(const Args& args) {
           100 * c["fidelity_check"]["max_abs_bulk_density_deviation"].get<double>(),
           c["fidelity_check"]["cost"]["fraction_of_reference"].get<double>());
   }
+  // The figures and summary.md, when matplotlib is there; the report itself stands without them.
+  if (plotting_available()) {
+    const int rc = plot_report((fs::path(out) / "report.json").string());
+    if (rc != 0)
+      std::fprintf(stderr, "calidem report: the figures failed (status %d); report.json is written\n", rc);
+    return rc;
+  }
+  std::printf("figures skipped: %s cannot import matplotlib (install python3-matplotlib python3-numpy, "
+              "e.g. bash scripts/install-deps.sh, then run calidem plot %s/report.json)\n",
+              plot_python().c_str(), out.c_str());
   return 0;
 }
 

@@ -27,3 +27,32 @@ add_test(NAME cli:contact-curve-argument-count
                  "-DEXPECT_ERROR=expected 2 arguments" -P ${CLI_DIR}/check_contact_curve.cmake)
 set_tests_properties(cli:contact-curve cli:contact-curve-unknown-key cli:contact-curve-missing-radius
                      cli:contact-curve-bad-line cli:contact-curve-argument-count PROPERTIES LABELS cli)
+
+# Figures and summary.md of a study report (scripts/plot_report.py; needs python3-matplotlib, so
+# these fail, not skip, where it is missing). data/plot_report is a small real report (cases a and
+# b, b a fidelity check against a) plus a case c that had not finished.
+set(PLOT_DATA ${CLI_DIR}/data/plot_report)
+set(PLOT_WORK ${CMAKE_CURRENT_BINARY_DIR}/plot)
+add_test(NAME cli:plot
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${PLOT_DATA} -DWORK=${PLOT_WORK}/plot
+                 -P ${CLI_DIR}/check_plot.cmake)
+# `calidem report` on the same runs draws the figures at its end (paths in the study are relative
+# to the source root).
+add_test(NAME cli:report-plots
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DSTUDY=${PLOT_DATA}/study.json
+                 -DRUNS=${PLOT_DATA} -DCWD=${PROJECT_SOURCE_DIR} -DWORK=${PLOT_WORK}/report
+                 -P ${CLI_DIR}/check_plot.cmake)
+add_test(NAME cli:plot-not-json
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CLI_DIR}/data/plot_not_json
+                 -DWORK=${PLOT_WORK}/not-json "-DEXPECT_ERROR=report.json:3: not valid JSON"
+                 -P ${CLI_DIR}/check_plot.cmake)
+add_test(NAME cli:plot-missing-field
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${PLOT_DATA}
+                 -DWORK=${PLOT_WORK}/missing-field -DREMOVE=cases,0,flow_function,slope
+                 "-DEXPECT_ERROR=report.json: cases[0].flow_function.slope: missing" -P ${CLI_DIR}/check_plot.cmake)
+add_test(NAME cli:plot-missing-summary
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${PLOT_DATA}
+                 -DWORK=${PLOT_WORK}/missing-summary -DDELETE=b/summary.json
+                 "-DEXPECT_ERROR=b/summary.json: missing,case 'b' finished" -P ${CLI_DIR}/check_plot.cmake)
+set_tests_properties(cli:plot cli:report-plots cli:plot-not-json cli:plot-missing-field
+                     cli:plot-missing-summary PROPERTIES LABELS cli)

@@ -41,7 +41,7 @@ RunOptions quiet(const std::string& dir) {
 
 } // namespace
 
-TEST_CASE("every stage keeps every particle; top and bottom platen agree at rest") {
+TEST_CASE("every stage keeps every particle and the platens agree at rest") {
   const TestSpec spec = small_cell(8).scaled();
   Cell cell(spec);
   StageRunner runner("test", spec.protocol, true);
@@ -83,7 +83,7 @@ TEST_CASE("every stage keeps every particle; top and bottom platen agree at rest
   CHECK(r.peak_stress > 0);
 }
 
-TEST_CASE("flow function: no strength without cohesion; sigma_u grows with sigma_1 and surface energy") {
+TEST_CASE("flow function: no strength without cohesion and sigma_u growing with sigma_1 and surface energy") {
   calidem::test::TempDir tmp;
   const auto none = run_ept(small_cell(0), quiet(tmp.path("g0")));
   const auto weak = run_ept(small_cell(8), quiet(tmp.path("g8")));

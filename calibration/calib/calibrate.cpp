@@ -1,0 +1,481 @@
+#include "calibration/calib/calibrate.hpp"
+
+#include "calibration/calib/lab_test_model.hpp"
+#include "calibration/calib/sha256.hpp"
+#include "calibration/calib/standin_model.hpp"
+#include "calibration/lab/provenance.hpp"
+#include "dem/input_error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <thread>
+
+#include <nlopt.hpp>
+
+namespace calidem::calib {
+
+using nlohmann::json;
+
+namespace {
+
+/// One coordinate of a problem's search vector: a free parameter, for one moisture content or
+/// (shared) for all of the problem's.
+struct Coordinate {
+  std::size_t parameter;         // index in study.free
+  std::optional<std::size_t> mc; // index in study.moisture; nullopt: shared
+};
+
+struct Problem {
+  std::string name;
+  std::vector<std::size_t> mcs; // indices in study.moisture
+  std::vector<Coordinate> coordinates;
+};
+
+std::string mc_name(double mc) {
+  char b[32];
+  std::snprintf(b, sizeof b, "mc_%g", mc);
+  return b;
+}
+
+std::vector<Problem> make_problems(const Study& s) {
+  const auto coordinates_for = [&](const std::vector<std::size_t>& mcs) {
+    std::vector<Coordinate> c;
+    for (std::size_t p = 0; p < s.free.size(); ++p)
+      if (!s.free[p].per_moisture) c.push_back({p, std::nullopt});
+    for (const std::size_t m : mcs)
+      for (std::size_t p = 0; p < s.free.size(); ++p)
+        if (s.free[p].per_moisture) c.push_back({p, m});
+    return c;
+  };
+  std::vector<Problem> out;
+  if (s.joint()) {
+    Problem p{"joint", {}, {}};
+    for (std::size_t m = 0; m < s.moisture.size(); ++m) p.mcs.push_back(m);
+    p.coordinates = coordinates_for(p.mcs);
+    out.push_back(p);
+  } else {
+    for (std::size_t m = 0; m < s.moisture.size(); ++m)
+      out.push_back({mc_name(s.moisture[m].mc_percent), {m}, coordinates_for({m})});
+  }
+  return out;
+}
+
+ContactParameters parameters_at(const Study& s, const Problem& p, std::size_t mc,
+                                const std::vector<double>& x) {
+  ContactParameters c = s.fixed;
+  // k1 before lambda_p, which sets k2 from it.
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
+      const Coordinate& co = p.coordinates[i];
+      if (co.mc && *co.mc != mc) continue;
+      const FreeParameter& f = s.free[co.parameter];
+      if ((f.name == "lambda_p") != (pass == 1)) continue;
+      set_parameter(c, f.name, from_unit(f, x[i]));
+    }
+  const bool lambda_free =
+      std::any_of(s.free.begin(), s.free.end(), [](const FreeParameter& f) { return f.name == "lambda_p"; });
+  if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
+  return c;
+}
+
+/// Thrown inside the objective to stop after the budget of new evaluations; NLopt turns every
+/// exception into a generic failure, so the runner keeps the real cause and rethrows it.
+struct BudgetReached {};
+
+class Runner {
+public:
+  Runner(const Study& s, const Model& m, History& h, const Problem& p, long& budget, bool progress)
+      : study_(s), model_(m), history_(h), problem_(p), budget_(budget), progress_(progress),
+        replay_(h.records(p.name)) {
+    shape_.dimension = p.coordinates.size();
+    for (const std::size_t mc : p.mcs) shape_.levels.push_back(s.moisture[mc].sigma_1.size());
+  }
+
+  const EvaluationRecord& evaluate(const std::vector<double>& x, Stage stage, std::uint64_t seed) {
+    const std::size_t index = all_.size();
+    if (index < replay_.size()) {
+      const EvaluationRecord& r = replay_[index];
+      bool same = r.stage == stage && r.seed == seed && r.x.size() == x.size();
+      for (std::size_t i = 0; same && i < x.size(); ++i) same = std::abs(r.x[i] - x[i]) <= 1e-12;
+      if (!same)
+        throw dem::InputError(history_.path(),
+                              "problem " + problem_.name + ", evaluation " + std::to_string(index) +
+                                  ": the history recorded another point, stage or seed than this "
+                                  "study asks for (a changed study or program?); move the history "
+                                  "away or use another --runs folder");
+      ++replayed_;
+      all_.push_back(r);
+      return all_.back();
+    }
+    if (budget_ == 0) throw BudgetReached{};
+    const auto t0 = std::chrono::steady_clock::now();
+    EvaluationRecord r;
+    r.stage = stage;
+    r.x = x;
+    r.seed = seed;
+    for (std::size_t k = 0; k < problem_.mcs.size(); ++k) {
+      const MoistureTarget& t = study_.moisture[problem_.mcs[k]];
+      MoistureRecord mr;
+      mr.parameters = parameters_at(study_, problem_, problem_.mcs[k], x);
+      if (r.ok) {
+        try {
+          ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
+                        problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent)};
+          mr.outputs = model_.evaluate(in, seed);
+          mr.terms = compute_misfit(study_, t, mr.outputs).terms;
+        } catch (const std::exception& e) {
+          r.ok = false;
+          r.error = mc_name(t.mc_percent) + ": " + e.what();
+          mr.outputs = {};
+        } catch (...) {
+          r.ok = false;
+          r.error = mc_name(t.mc_percent) + ": unknown exception";
+          mr.outputs = {};
+        }
+      }
+      r.moisture.push_back(std::move(mr));
+    }
+    if (r.ok) {
+      for (const auto& mr : r.moisture) {
+        r.terms.flow_function += mr.terms.flow_function;
+        r.terms.bulk_density += mr.terms.bulk_density;
+        r.terms.k0 += mr.terms.k0;
+      }
+      r.misfit = r.terms.total();
+    } else {
+      for (auto& mr : r.moisture) mr = {mr.parameters, {}, {}};
+      r.misfit = study_.failure_penalty;
+    }
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    history_.append(problem_.name, shape_, r);
+    ++computed_;
+    if (budget_ > 0) --budget_;
+    if (progress_)
+      std::printf("  %s #%zu (%s): misfit %.6g%s  [%.1f s]\n", problem_.name.c_str(), index,
+                  to_string(stage).c_str(), r.misfit, r.ok ? "" : (" FAILED: " + r.error).c_str(), r.wall_s);
+    all_.push_back(std::move(r));
+    return all_.back();
+  }
+
+  /// Best successful search evaluation (not replicates); ties keep the first.
+  std::optional<std::size_t> best() const {
+    std::optional<std::size_t> b;
+    for (std::size_t i = 0; i < all_.size(); ++i) {
+      if (!all_[i].ok || all_[i].stage == Stage::replicate) continue;
+      if (!b || all_[i].misfit < all_[*b].misfit) b = i;
+    }
+    return b;
+  }
+
+  /// One NLopt stage from x; returns NLopt's result as text. Exceptions from the objective
+  /// (budget, history mismatch, I/O) are rethrown with their own type.
+  std::string run_stage(const SearchStage& st, Stage stage, std::vector<double>& x) {
+    const std::size_t n = x.size();
+    nlopt::algorithm alg = nlopt::GN_DIRECT_L;
+    if (st.algorithm == "DIRECT_L")
+      alg = nlopt::GN_DIRECT_L;
+    else if (st.algorithm == "CRS2")
+      alg = nlopt::GN_CRS2_LM;
+    else if (st.algorithm == "ISRES")
+      alg = nlopt::GN_ISRES;
+    else if (st.algorithm == "BOBYQA")
+      alg = nlopt::LN_BOBYQA;
+    else if (st.algorithm == "COBYLA")
+      alg = nlopt::LN_COBYLA;
+    else if (st.algorithm == "SBPLX")
+      alg = nlopt::LN_SBPLX;
+    nlopt::opt opt(alg, static_cast<unsigned>(n));
+    opt.set_lower_bounds(std::vector<double>(n, 0.0));
+    opt.set_upper_bounds(std::vector<double>(n, 1.0));
+    opt.set_maxeval(st.max_evaluations);
+    if (st.xtol_rel > 0) opt.set_xtol_rel(st.xtol_rel);
+    if (st.ftol_rel > 0) opt.set_ftol_rel(st.ftol_rel);
+    if (st.ftol_abs > 0) opt.set_ftol_abs(st.ftol_abs);
+    if (stage == Stage::local) opt.set_initial_step(st.initial_step);
+    struct Context {
+      Runner* self;
+      Stage stage;
+      std::exception_ptr cause;
+    } ctx{this, stage, nullptr};
+    opt.set_min_objective(
+        [](unsigned, const double* xs, double*, void* data) -> double {
+          auto* c = static_cast<Context*>(data);
+          try {
+            const std::vector<double> v(xs, xs + c->self->shape_.dimension);
+            return c->self->evaluate(v, c->stage, c->self->study_.seed).misfit;
+          } catch (...) {
+            c->cause = std::current_exception();
+            throw nlopt::forced_stop();
+          }
+        },
+        &ctx);
+    // NLopt's generator (CRS2, ISRES) is process-wide: seed it per stage so a replay asks the same points.
+    nlopt::srand(study_.seed);
+    double f = 0;
+    try {
+      const nlopt::result res = opt.optimize(x, f);
+      switch (res) {
+      case nlopt::SUCCESS:
+        return "SUCCESS";
+      case nlopt::STOPVAL_REACHED:
+        return "STOPVAL_REACHED";
+      case nlopt::FTOL_REACHED:
+        return "FTOL_REACHED";
+      case nlopt::XTOL_REACHED:
+        return "XTOL_REACHED";
+      case nlopt::MAXEVAL_REACHED:
+        return "MAXEVAL_REACHED";
+      case nlopt::MAXTIME_REACHED:
+        return "MAXTIME_REACHED";
+      default:
+        return "result " + std::to_string(static_cast<int>(res));
+      }
+    } catch (const nlopt::roundoff_limited&) {
+      return "ROUNDOFF_LIMITED (the best point found is still used)";
+    } catch (const std::exception& e) {
+      if (ctx.cause) std::rethrow_exception(ctx.cause);
+      throw std::runtime_error("NLopt " + st.algorithm + " (" + to_string(stage) + " stage of " +
+                               problem_.name + ") failed: " + e.what());
+    }
+  }
+
+  const std::vector<EvaluationRecord>& all() const { return all_; }
+  long computed() const { return computed_; }
+  long replayed() const { return replayed_; }
+
+private:
+  const Study& study_;
+  const Model& model_;
+  History& history_;
+  const Problem& problem_;
+  long& budget_;
+  bool progress_;
+  std::vector<EvaluationRecord> replay_;
+  std::vector<EvaluationRecord> all_;
+  ProblemShape shape_;
+  long computed_ = 0, replayed_ = 0;
+};
+
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (const double x : v) s += x;
+  return v.empty() ? 0 : s / double(v.size());
+}
+double sd_of(const std::vector<double>& v) {
+  if (v.size() < 2) return 0;
+  const double m = mean_of(v);
+  double s = 0;
+  for (const double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / double(v.size() - 1));
+}
+
+json problem_report(const Study& s, const Problem& p, const Runner& run, const std::vector<json>& stages,
+                    json& moisture_out) {
+  const auto& all = run.all();
+  const auto b = run.best();
+  long failed = 0;
+  json failures = json::array();
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (!all[i].ok) {
+      ++failed;
+      if (failures.size() < 20) failures.push_back({{"evaluation", i}, {"error", all[i].error}});
+    }
+  double wall = 0;
+  for (const auto& r : all) wall += r.wall_s;
+  json pr = {{"name", p.name},
+             {"moisture_mc_percent", json::array()},
+             {"dimension", p.coordinates.size()},
+             {"stages", stages},
+             {"evaluations",
+              {{"total", all.size()},
+               {"computed_this_run", run.computed()},
+               {"replayed_from_history", run.replayed()},
+               {"failed", failed}}},
+             {"failures", failures},
+             {"evaluation_wall_s", wall}};
+  for (const std::size_t m : p.mcs) pr["moisture_mc_percent"].push_back(s.moisture[m].mc_percent);
+  if (!b) {
+    pr["fitted"] = false;
+    pr["note"] = "no evaluation succeeded";
+    return pr;
+  }
+  const EvaluationRecord& best = all[*b];
+  pr["fitted"] = true;
+  pr["best_evaluation"] = *b;
+  pr["misfit"] = best.misfit;
+  pr["misfit_terms"] = best.terms.to_json();
+  json xs = json::array();
+  for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
+    const auto& c = p.coordinates[i];
+    const FreeParameter& f = s.free[c.parameter];
+    json e = {{"parameter", f.name},
+              {"unit", std::string(find_parameter(f.name)->unit)},
+              {"value", from_unit(f, best.x[i])},
+              {"unit_box", best.x[i]},
+              {"at_bound", best.x[i] < 1e-6 || best.x[i] > 1 - 1e-6}};
+    if (c.mc)
+      e["mc_percent"] = s.moisture[*c.mc].mc_percent;
+    else
+      e["scope"] = "shared";
+    xs.push_back(e);
+  }
+  pr["free_parameters"] = xs;
+  for (std::size_t k = 0; k < p.mcs.size(); ++k) {
+    const MoistureTarget& t = s.moisture[p.mcs[k]];
+    const MoistureRecord& mr = best.moisture[k];
+    const MoistureMisfit mm = compute_misfit(s, t, mr.outputs);
+    json points = json::array();
+    for (const auto& pt : mm.points) points.push_back(pt.to_json());
+    json e = {{"mc_percent", t.mc_percent},
+              {"problem", p.name},
+              {"parameters", mr.parameters.to_json()},
+              {"misfit", mm.terms.total()},
+              {"misfit_terms", mm.terms.to_json()},
+              {"flow_function_r2", mm.flow_function_r2},
+              {"residuals", points}};
+    if (t.bulk_density_mc) e["bulk_density_from_mc_percent"] = *t.bulk_density_mc;
+    if (t.k0_mc) e["k0_from_mc_percent"] = *t.k0_mc;
+    // Replicates: the fitted point with other seeds, as an estimate of the packing noise.
+    std::vector<double> rep_misfit{best.misfit};
+    std::vector<std::vector<double>> rep_su(t.sigma_1.size(), std::vector<double>{});
+    std::vector<std::uint64_t> seeds{best.seed};
+    for (std::size_t l = 0; l < t.sigma_1.size(); ++l) rep_su[l].push_back(mr.outputs.sigma_u[l]);
+    for (const auto& r : all) {
+      if (r.stage != Stage::replicate) continue;
+      seeds.push_back(r.seed);
+      rep_misfit.push_back(r.misfit);
+      if (!r.ok) continue;
+      for (std::size_t l = 0; l < t.sigma_1.size(); ++l)
+        rep_su[l].push_back(r.moisture[k].outputs.sigma_u[l]);
+    }
+    json sd_su = json::array();
+    for (const auto& v : rep_su) sd_su.push_back(sd_of(v) / 1e3);
+    e["replicates"] = {{"seeds", seeds},
+                       {"misfit_of_problem", rep_misfit},
+                       {"misfit_mean", mean_of(rep_misfit)},
+                       {"misfit_sd", sd_of(rep_misfit)},
+                       {"sigma_u_sd_kPa", sd_su},
+                       {"note", "the first is the fitted evaluation (seed of the study)"}};
+    moisture_out.push_back(e);
+  }
+  return pr;
+}
+
+} // namespace
+
+double from_unit(const FreeParameter& f, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  if (f.log) return std::exp(std::log(f.lower) + u * (std::log(f.upper) - std::log(f.lower)));
+  return f.lower + u * (f.upper - f.lower);
+}
+
+double to_unit(const FreeParameter& f, double v) {
+  if (f.log) return (std::log(v) - std::log(f.lower)) / (std::log(f.upper) - std::log(f.lower));
+  return (v - f.lower) / (f.upper - f.lower);
+}
+
+std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir) {
+  if (s.model == "standin") return std::make_unique<StandinModel>(s.standin_noise);
+  return std::make_unique<LabTestModel>(s.fidelity, s.test_spec, s.threads,
+                                        (std::filesystem::path(runs_dir) / "evaluations").string(),
+                                        s.file + ".test_spec");
+}
+
+CalibrationResult calibrate(const Study& s, const Model& model, const CalibrationOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  History history((std::filesystem::path(o.runs_dir) / "history.h5").string(), s.source.dump(2));
+  long budget = o.max_new_evaluations;
+  CalibrationResult result;
+  json problems = json::array(), moisture = json::array();
+  const auto problems_def = make_problems(s);
+  for (const Problem& p : problems_def) {
+    Runner run(s, model, history, p, budget, o.progress);
+    std::vector<json> stages;
+    std::vector<double> x(p.coordinates.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const FreeParameter& f = s.free[p.coordinates[i].parameter];
+      x[i] = f.start ? to_unit(f, *f.start) : 0.5;
+    }
+    try {
+      if (s.global.algorithm != "none") {
+        const std::size_t before = run.all().size();
+        const std::string res = run.run_stage(s.global, Stage::global, x);
+        stages.push_back({{"stage", "global"},
+                          {"algorithm", s.global.algorithm},
+                          {"result", res},
+                          {"evaluations", run.all().size() - before}});
+      }
+      if (s.local.algorithm != "none") {
+        if (const auto b = run.best()) x = run.all()[*b].x;
+        const std::size_t before = run.all().size();
+        const std::string res = run.run_stage(s.local, Stage::local, x);
+        stages.push_back({{"stage", "local"},
+                          {"algorithm", s.local.algorithm},
+                          {"result", res},
+                          {"evaluations", run.all().size() - before}});
+      }
+      if (const auto b = run.best()) {
+        const std::vector<double> xb = run.all()[*b].x;
+        for (int r = 1; r < s.replicates; ++r) run.evaluate(xb, Stage::replicate, s.seed + std::uint64_t(r));
+      }
+    } catch (const BudgetReached&) {
+      result.computed += run.computed();
+      result.replayed += run.replayed();
+      result.complete = false;
+      return result;
+    }
+    result.computed += run.computed();
+    result.replayed += run.replayed();
+    problems.push_back(problem_report(s, p, run, stages, moisture));
+  }
+  std::sort(moisture.begin(), moisture.end(), [](const json& a, const json& b) {
+    return a["mc_percent"].get<double>() < b["mc_percent"].get<double>();
+  });
+  MisfitTerms total;
+  double misfit = 0, eval_wall = 0;
+  long evaluations = 0;
+  for (const auto& p : problems) {
+    evaluations += p["evaluations"]["total"].get<long>();
+    eval_wall += p["evaluation_wall_s"].get<double>();
+    if (!p["fitted"].get<bool>()) continue;
+    misfit += p["misfit"].get<double>();
+    total.flow_function += p["misfit_terms"]["flow_function"].get<double>();
+    total.bulk_density += p["misfit_terms"]["bulk_density"].get<double>();
+    total.k0 += p["misfit_terms"]["k0"].get<double>();
+  }
+  json data_files = json::array();
+  data_files.push_back({{"path", s.lab_data_file}, {"sha256", sha256_file(s.lab_data_file)}});
+  result.complete = true;
+  result.report = {
+      {"format", "calidem-calibration-report"},
+      {"format_version", 1},
+      {"study", s.name},
+      {"study_file", {{"path", s.file}, {"sha256", sha256_file(s.file)}}},
+      {"data_files", data_files},
+      {"model", model.name()},
+      {"fidelity", s.model == "lab" ? json(s.fidelity) : json(nullptr)},
+      {"provenance", lab::provenance()},
+      {"cores", std::thread::hardware_concurrency()},
+      {"units", "stresses kPa, densities kg/m3, K0 dimensionless; parameters SI with the unit in the name"},
+      {"misfit", misfit},
+      {"misfit_terms", total.to_json()},
+      {"misfit_definition", "sum over points of weight * ((model - lab) / uncertainty)^2"},
+      {"evaluations", evaluations},
+      {"evaluations_computed_this_run", result.computed},
+      {"evaluations_replayed_from_history", result.replayed},
+      {"evaluation_wall_s", eval_wall},
+      {"wall_s_this_run", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+      {"history", history.path()},
+      {"problems", problems},
+      {"moisture", moisture},
+      {"study_source", s.source},
+  };
+  return result;
+}
+
+} // namespace calidem::calib

@@ -1,0 +1,48 @@
+#pragma once
+// The calibration search: NLopt over the unit box of the scaled free parameters, a global stage
+// then a local polish from the best point found, then replicates of the fitted point with other
+// seeds to estimate the packing noise. Every evaluation goes to the history as it completes.
+//
+// Problems: when every free parameter is per moisture content, the moisture contents are
+// independent and each is its own problem (its own search); when any is shared, all moisture
+// contents form one joint problem whose evaluation runs the model at each of them.
+//
+// Resume by replay: NLopt is deterministic given the objective's values (its random generator
+// is seeded with the study seed before each stage), so a restarted calibration answers the
+// first recorded evaluations of each problem from the history, in order, after checking that
+// NLopt asked for the same point, stage and seed; only then does it compute new ones.
+#include "calibration/calib/history.hpp"
+#include "calibration/calib/model.hpp"
+#include "calibration/calib/study.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace calidem::calib {
+
+struct CalibrationOptions {
+  std::string runs_dir;          // history.h5 here, and the lab model's evaluation folders
+  long max_new_evaluations = -1; // stop after this many newly computed evaluations (-1: no limit)
+  bool progress = false;         // a line per computed evaluation on stdout
+};
+
+struct CalibrationResult {
+  bool complete = false; // false: stopped by max_new_evaluations; rerun to continue
+  long computed = 0;     // evaluations computed in this run
+  long replayed = 0;     // answered from the history
+  nlohmann::json report; // the study report (complete runs only)
+};
+
+/// The model a study asks for ("standin" or "lab"; the lab model keeps its folders in runs_dir).
+std::unique_ptr<Model> make_model(const Study& study, const std::string& runs_dir);
+
+CalibrationResult calibrate(const Study& study, const Model& model, const CalibrationOptions& options);
+
+/// Physical value of free parameter `f` at unit-box coordinate u in [0, 1], and back.
+double from_unit(const FreeParameter& f, double u);
+double to_unit(const FreeParameter& f, double value);
+
+} // namespace calidem::calib

@@ -1,0 +1,66 @@
+#include "calibration/calib/lab_test_model.hpp"
+
+#include "calibration/calib/sha256.hpp"
+#include "calibration/lab/ept.hpp"
+#include "calibration/lab/spec.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace calidem::calib {
+
+LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
+                           const std::string& where)
+    : fidelity_(std::move(fidelity)), test_spec_(std::move(test_spec)), threads_(threads),
+      folder_(std::move(folder)) {
+  ModelInput probe;
+  probe.sigma_1 = {20e3, 40e3};
+  (void)lab::parse_test_spec(spec_json(probe, 1), where);
+}
+
+nlohmann::json LabTestModel::spec_json(const ModelInput& in, std::uint64_t seed) const {
+  nlohmann::json j = test_spec_;
+  j["fidelity"] = fidelity_;
+  j["name"] = in.label.empty() ? "calibration" : in.label;
+  j["seed"] = seed;
+  j["threads"] = threads_;
+  nlohmann::json contact = j.value("contact", nlohmann::json::object());
+  contact["surface_energy"] = in.contact.surface_energy;
+  contact["k1"] = in.contact.k1;
+  contact["k2"] = in.contact.k2;
+  contact["sliding_friction"] = in.contact.sliding_friction;
+  contact["rolling_friction"] = in.contact.rolling_friction;
+  contact["f0"] = in.contact.f0;
+  j["contact"] = contact;
+  nlohmann::json s1 = nlohmann::json::array();
+  for (const double s : in.sigma_1) s1.push_back(s / 1e3);
+  j["sigma_1_kPa"] = s1;
+  j["k0_stress_kPa"] = in.k0_stress / 1e3;
+  return j;
+}
+
+ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) const {
+  nlohmann::json j = spec_json(in, seed);
+  // The folder is named by the spec's content (not the label, which is only for people).
+  nlohmann::json keyed = j;
+  keyed.erase("name");
+  keyed.erase("threads"); // results are bitwise identical for any thread count
+  const std::string dir =
+      (std::filesystem::path(folder_) / ("eval_" + sha256_hex(keyed.dump()).substr(0, 16))).string();
+  const lab::TestSpec spec = lab::parse_test_spec(j, "lab model spec");
+  lab::RunOptions options;
+  options.output_dir = dir;
+  options.quiet = true;
+  options.records = false;
+  const nlohmann::json summary = lab::run_ept(spec, options);
+  ModelOutputs out;
+  for (const auto& level : summary.at("levels")) {
+    out.sigma_u.push_back(level.at("sigma_u_kPa").get<double>() * 1e3);
+    out.bulk_density.push_back(level.at("bulk_density_kg_m3").get<double>());
+  }
+  const auto& k0 = summary.at("k0_from_loading");
+  if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
+  return out;
+}
+
+} // namespace calidem::calib

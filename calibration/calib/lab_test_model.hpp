@@ -1,0 +1,34 @@
+#pragma once
+// The virtual EPT as a calibration model: each evaluation builds a lab TestSpec (the study's
+// fidelity preset, its test_spec overrides, the evaluation's contact parameters, the flow
+// function's sigma_1, the K0 stress and the packing seed) and runs calidem::lab::run_ept in its
+// own folder. The folder is named by a hash of the spec, so an evaluation cut off by a kill
+// resumes from its DEM checkpoints when the calibration is restarted, and a finished one is
+// read back instead of rerun.
+#include "calibration/calib/model.hpp"
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace calidem::calib {
+
+class LabTestModel : public Model {
+public:
+  /// Checks the overrides at once (an InputError naming `where`), before any evaluation.
+  LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
+               const std::string& where);
+  ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const override;
+  std::string name() const override { return "lab (virtual EPT, " + fidelity_ + " fidelity)"; }
+
+  /// The lab spec JSON of one evaluation (what run_ept is given).
+  nlohmann::json spec_json(const ModelInput& input, std::uint64_t seed) const;
+
+private:
+  std::string fidelity_;
+  nlohmann::json test_spec_;
+  int threads_;
+  std::string folder_;
+};
+
+} // namespace calidem::calib

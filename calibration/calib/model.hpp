@@ -1,0 +1,36 @@
+#pragma once
+// What a calibration evaluates: a model that maps one contact parameter set (one moisture
+// content) and a packing seed to the quantities the lab measured. Implementations: the virtual
+// EPT (lab_test_model.hpp) and an analytic stand-in for tests and quick studies (standin_model.hpp).
+#include "calibration/calib/parameters.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace calidem::calib {
+
+struct ModelInput {
+  ContactParameters contact;
+  std::vector<double> sigma_1; // Pa, consolidation stresses, increasing
+  double k0_stress = 50e3;     // Pa, vertical stress at which K0 is read
+  std::string label;           // names the evaluation (its folder, for models that keep one)
+};
+
+struct ModelOutputs {
+  std::vector<double> sigma_u;      // Pa, unconfined yield strength at each sigma_1
+  std::vector<double> bulk_density; // kg/m3, at each sigma_1
+  std::optional<double> k0;         // 1, at k0_stress, if the model gives it
+};
+
+class Model {
+public:
+  virtual ~Model() = default;
+  /// Evaluates at `input` with packing seed `seed`. The same input and seed give the same
+  /// outputs (common random numbers). Failure is an exception; the caller records it.
+  virtual ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const = 0;
+  virtual std::string name() const = 0;
+};
+
+} // namespace calidem::calib

@@ -1,0 +1,135 @@
+#include "calibration/calib/sensitivity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+namespace calidem::calib {
+
+namespace {
+
+// Uniform integer in [0, n) and uniform real in [0, 1) from the raw generator, so that the
+// design does not depend on the standard library's distribution implementations.
+std::size_t below(std::mt19937_64& g, std::size_t n) {
+  return static_cast<std::size_t>(g() % n);
+}
+double unit(std::mt19937_64& g) {
+  return static_cast<double>(g() >> 11) / 9007199254740992.0;
+}
+
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    for (std::size_t k = i; k <= j; ++k) r[order[k]] = 0.5 * double(i + j);
+    i = j + 1;
+  }
+  return r;
+}
+
+} // namespace
+
+double spearman(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size() || a.size() < 2)
+    throw std::invalid_argument("spearman: needs two equal series of >= 2");
+  const auto ra = ranks(a), rb = ranks(b);
+  const double n = double(a.size());
+  const double ma = std::accumulate(ra.begin(), ra.end(), 0.0) / n,
+               mb = std::accumulate(rb.begin(), rb.end(), 0.0) / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) {
+    sab += (ra[i] - ma) * (rb[i] - mb);
+    saa += (ra[i] - ma) * (ra[i] - ma);
+    sbb += (rb[i] - mb) * (rb[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
+}
+
+MorrisResult morris(const VectorFunction& f, std::size_t k, const MorrisSettings& s) {
+  if (k == 0 || s.trajectories < 2 || s.levels < 2 || s.levels % 2 != 0)
+    throw std::invalid_argument(
+        "morris: needs parameters, >= 2 trajectories and an even number of levels >= 2");
+  std::mt19937_64 gen(s.seed);
+  const double p = s.levels;
+  const double delta = p / (2 * (p - 1));
+  // Base values: the grid levels from which a step of +delta stays in the box.
+  std::vector<double> base_levels;
+  for (int i = 0; i < s.levels; ++i)
+    if (i / (p - 1) + delta <= 1 + 1e-12) base_levels.push_back(i / (p - 1));
+  std::vector<std::vector<std::vector<double>>> effects; // [output][parameter][trajectory]
+  MorrisResult res;
+  for (int t = 0; t < s.trajectories; ++t) {
+    std::vector<double> x(k);
+    for (auto& xi : x) xi = base_levels[below(gen, base_levels.size())];
+    std::vector<std::size_t> order(k);
+    std::iota(order.begin(), order.end(), 0);
+    for (std::size_t i = k; i > 1; --i) std::swap(order[i - 1], order[below(gen, i)]);
+    std::vector<double> y = f(x);
+    ++res.evaluations;
+    if (effects.empty()) effects.assign(y.size(), std::vector<std::vector<double>>(k));
+    for (const std::size_t i : order) {
+      std::vector<double> x2 = x;
+      x2[i] += delta;
+      const std::vector<double> y2 = f(x2);
+      ++res.evaluations;
+      if (y2.size() != y.size()) throw std::runtime_error("morris: the number of outputs changed");
+      for (std::size_t o = 0; o < y.size(); ++o) effects[o][i].push_back((y2[o] - y[o]) / delta);
+      x = x2;
+      y = y2;
+    }
+  }
+  for (const auto& per_output : effects) {
+    std::vector<double> mu, mu_star, sigma;
+    for (const auto& e : per_output) {
+      const double n = double(e.size());
+      double m = 0, ma = 0;
+      for (const double v : e) m += v / n, ma += std::abs(v) / n;
+      double ss = 0;
+      for (const double v : e) ss += (v - m) * (v - m);
+      mu.push_back(m);
+      mu_star.push_back(ma);
+      sigma.push_back(e.size() > 1 ? std::sqrt(ss / (n - 1)) : 0);
+    }
+    res.mu.push_back(mu);
+    res.mu_star.push_back(mu_star);
+    res.sigma.push_back(sigma);
+  }
+  return res;
+}
+
+LhsResult latin_hypercube(const VectorFunction& f, std::size_t k, const LhsSettings& s) {
+  if (k == 0 || s.samples < 3)
+    throw std::invalid_argument("latin_hypercube: needs parameters and >= 3 samples");
+  std::mt19937_64 gen(s.seed);
+  const auto n = static_cast<std::size_t>(s.samples);
+  LhsResult r;
+  r.x.assign(n, std::vector<double>(k));
+  for (std::size_t j = 0; j < k; ++j) {
+    std::vector<std::size_t> perm(n);
+    std::iota(perm.begin(), perm.end(), 0);
+    for (std::size_t i = n; i > 1; --i) std::swap(perm[i - 1], perm[below(gen, i)]);
+    for (std::size_t i = 0; i < n; ++i) r.x[i][j] = (double(perm[i]) + unit(gen)) / double(n);
+  }
+  for (const auto& x : r.x) r.y.push_back(f(x));
+  const std::size_t m = r.y.front().size();
+  for (std::size_t o = 0; o < m; ++o) {
+    std::vector<double> yo;
+    for (const auto& y : r.y) yo.push_back(y.at(o));
+    std::vector<double> c;
+    for (std::size_t j = 0; j < k; ++j) {
+      std::vector<double> xj;
+      for (const auto& x : r.x) xj.push_back(x[j]);
+      c.push_back(spearman(xj, yo));
+    }
+    r.spearman.push_back(c);
+  }
+  return r;
+}
+
+} // namespace calidem::calib

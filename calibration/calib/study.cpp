@@ -1,0 +1,381 @@
+#include "calibration/calib/study.hpp"
+
+#include "calibration/calib/misfit.hpp"
+#include "dem/input_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <set>
+
+namespace calidem::calib {
+
+using dem::format_number;
+using dem::InputError;
+using nlohmann::json;
+
+namespace {
+
+void check_keys(const json& j, const std::string& path, const std::set<std::string>& allowed) {
+  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (allowed.count(it.key())) continue;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    throw InputError(path + "." + it.key(), "unknown key (allowed: " + list + ")");
+  }
+}
+
+double number(const json& j, const std::string& where) {
+  if (!j.is_number()) throw InputError(where, "must be a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw InputError(where, "must be finite");
+  return v;
+}
+
+double number_in(const json& j, const std::string& where, double lo, double hi) {
+  const double v = number(j, where);
+  if (v < lo || v > hi)
+    throw InputError(where, "must be in [" + format_number(lo) + ", " + format_number(hi) + "], got " +
+                                format_number(v));
+  return v;
+}
+
+int integer_in(const json& j, const std::string& where, long lo, long hi) {
+  if (!j.is_number_integer()) throw InputError(where, "must be an integer");
+  const long v = j.get<long>();
+  if (v < lo || v > hi)
+    throw InputError(where, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(v);
+}
+
+std::string string_of(const json& j, const std::string& where) {
+  if (!j.is_string()) throw InputError(where, "must be a string");
+  return j.get<std::string>();
+}
+
+SearchStage parse_stage(const json& j, const std::string& path, bool global) {
+  check_keys(j, path, {"algorithm", "max_evaluations", "xtol_rel", "ftol_rel", "ftol_abs", "initial_step"});
+  SearchStage s;
+  s.algorithm = string_of(j.value("algorithm", json("none")), path + ".algorithm");
+  const std::set<std::string> allowed = global ? std::set<std::string>{"DIRECT_L", "CRS2", "ISRES", "none"}
+                                               : std::set<std::string>{"BOBYQA", "COBYLA", "SBPLX", "none"};
+  if (!allowed.count(s.algorithm)) {
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    throw InputError(path + ".algorithm",
+                     "unknown algorithm \"" + s.algorithm + "\" (allowed: " + list + ")");
+  }
+  if (s.algorithm != "none") {
+    if (!j.contains("max_evaluations"))
+      throw InputError(path + ".max_evaluations", "missing required field (evaluation budget of the stage)");
+    s.max_evaluations = integer_in(j["max_evaluations"], path + ".max_evaluations", 1, 1000000);
+  }
+  if (j.contains("xtol_rel")) s.xtol_rel = number_in(j["xtol_rel"], path + ".xtol_rel", 0, 1);
+  if (j.contains("ftol_rel")) s.ftol_rel = number_in(j["ftol_rel"], path + ".ftol_rel", 0, 1);
+  if (j.contains("ftol_abs")) s.ftol_abs = number_in(j["ftol_abs"], path + ".ftol_abs", 0, 1e300);
+  if (j.contains("initial_step"))
+    s.initial_step = number_in(j["initial_step"], path + ".initial_step", 1e-6, 1);
+  return s;
+}
+
+// Bulk density or K0 source MC: a number (must exist in the data) or "nearest" (the default).
+std::optional<double> choose_mc(const json& entry, const std::string& key, const std::string& where,
+                                const std::vector<double>& available, double mc, const std::string& what,
+                                const std::string& data_file) {
+  if (available.empty())
+    throw InputError(where, "the lab data " + data_file + " hold no " + what + " measurement");
+  const json v = entry.value(key, json("nearest"));
+  if (v.is_string()) {
+    if (v.get<std::string>() != "nearest")
+      throw InputError(where, "must be a moisture content in percent or \"nearest\"");
+    double best = available.front();
+    for (const double a : available)
+      if (std::abs(a - mc) < std::abs(best - mc)) best = a;
+    return best;
+  }
+  const double want = number(v, where);
+  for (const double a : available)
+    if (a == want) return a;
+  std::string list;
+  for (const double a : available) list += (list.empty() ? "" : ", ") + format_number(a);
+  throw InputError(where, "no " + what + " at MC " + format_number(want) + " % in " + data_file +
+                              " (available: " + list + ")");
+}
+
+} // namespace
+
+bool Study::joint() const {
+  return std::any_of(free.begin(), free.end(), [](const FreeParameter& f) { return !f.per_moisture; });
+}
+
+json read_json_file(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file, "cannot open the file");
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(file, std::string("not valid JSON: ") + e.what());
+  }
+}
+
+std::vector<FreeParameter> parse_free_parameters(const json& j, const std::string& path) {
+  if (!j.is_array() || j.empty()) throw InputError(path, "must be a non-empty array of free parameters");
+  std::vector<FreeParameter> out;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string at = path + "[" + std::to_string(i) + "]";
+    const json& e = j[i];
+    check_keys(e, at, {"name", "unit", "lower", "upper", "scale", "scope", "start", "comment"});
+    FreeParameter f;
+    if (!e.contains("name")) throw InputError(at + ".name", "missing required field");
+    f.name = string_of(e["name"], at + ".name");
+    const ParameterInfo* info = find_parameter(f.name);
+    if (!info) {
+      std::string list;
+      for (const auto& p : parameter_infos()) list += (list.empty() ? "" : ", ") + std::string(p.name);
+      throw InputError(at + ".name", "unknown parameter \"" + f.name + "\" (allowed: " + list + ")");
+    }
+    for (const auto& g : out)
+      if (g.name == f.name) throw InputError(at + ".name", "parameter \"" + f.name + "\" is listed twice");
+    // The unit is required and must be the SI unit: a study in other units is converted, not labelled.
+    if (!e.contains("unit"))
+      throw InputError(at + ".unit", "missing required field (must be \"" + std::string(info->unit) + "\")");
+    const std::string unit = string_of(e["unit"], at + ".unit");
+    if (unit != info->unit)
+      throw InputError(at + ".unit", "wrong unit \"" + unit + "\" for " + f.name + ": must be \"" +
+                                         std::string(info->unit) + "\"");
+    if (!e.contains("lower")) throw InputError(at + ".lower", "missing required field");
+    if (!e.contains("upper")) throw InputError(at + ".upper", "missing required field");
+    f.lower = number_in(e["lower"], at + ".lower", info->lower, info->upper);
+    f.upper = number_in(e["upper"], at + ".upper", info->lower, info->upper);
+    if (!(f.lower < f.upper))
+      throw InputError(at + ".upper", "bounds reversed or empty: lower " + format_number(f.lower) +
+                                          " must be < upper " + format_number(f.upper));
+    const std::string scale = string_of(e.value("scale", json("linear")), at + ".scale");
+    if (scale != "linear" && scale != "log") throw InputError(at + ".scale", "must be \"linear\" or \"log\"");
+    f.log = scale == "log";
+    if (f.log && !(f.lower > 0)) throw InputError(at + ".lower", "must be > 0 with \"scale\": \"log\"");
+    const std::string scope = string_of(
+        e.value("scope", json(info->per_moisture_by_default ? "per_moisture" : "shared")), at + ".scope");
+    if (scope != "shared" && scope != "per_moisture")
+      throw InputError(at + ".scope", "must be \"shared\" or \"per_moisture\"");
+    f.per_moisture = scope == "per_moisture";
+    if (e.contains("start")) f.start = number_in(e["start"], at + ".start", f.lower, f.upper);
+    out.push_back(f);
+  }
+  const auto has = [&](const char* n) {
+    return std::any_of(out.begin(), out.end(), [&](const FreeParameter& f) { return f.name == n; });
+  };
+  if (has("k2") && has("lambda_p"))
+    throw InputError(path, "k2 and lambda_p cannot both be free (one sets the other)");
+  return out;
+}
+
+ContactParameters parse_fixed(const json& j, const std::string& path,
+                              const std::vector<FreeParameter>& free) {
+  ContactParameters p;
+  if (!j.is_object()) throw InputError(path, "must be an object {parameter: value in SI}");
+  // k1 before lambda_p, which sets k2 from it.
+  std::vector<std::string> names;
+  for (auto it = j.begin(); it != j.end(); ++it) names.push_back(it.key());
+  std::stable_sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
+    return a != "lambda_p" && b == "lambda_p";
+  });
+  bool has_k2 = false, has_lambda = false;
+  for (const auto& n : names) {
+    const std::string at = path + "." + n;
+    const ParameterInfo* info = find_parameter(n);
+    if (!info) throw InputError(at, "unknown parameter");
+    for (const auto& f : free)
+      if (f.name == n) throw InputError(at, "parameter is both fixed and free");
+    set_parameter(p, n, number_in(j[n], at, info->lower, info->upper));
+    has_k2 = has_k2 || n == "k2";
+    has_lambda = has_lambda || n == "lambda_p";
+  }
+  if (has_k2 && has_lambda)
+    throw InputError(path, "k2 and lambda_p cannot both be fixed (one sets the other)");
+  if (has_k2 || has_lambda || j.contains("k1")) {
+    const bool free_stiffness = std::any_of(free.begin(), free.end(), [](const FreeParameter& f) {
+      return f.name == "k1" || f.name == "k2" || f.name == "lambda_p";
+    });
+    if (!free_stiffness && p.k2 < p.k1) throw InputError(path + ".k2", "must be >= k1");
+  }
+  return p;
+}
+
+Study parse_study(const json& j, const std::string& file) {
+  check_keys(j, file,
+             {"comment", "name", "model", "fidelity", "test_spec", "standin", "lab_data", "measurements",
+              "moisture", "parameters", "fixed", "weights", "uncertainty", "seed", "replicates", "search",
+              "threads"});
+  Study s;
+  s.file = file;
+  s.source = j;
+  if (!j.contains("name"))
+    throw InputError(file + ".name", "missing required field (names runs/ and reports/ folders)");
+  s.name = string_of(j["name"], file + ".name");
+  if (s.name.empty() || s.name.find_first_of("/\\ ") != std::string::npos)
+    throw InputError(file + ".name", "must be a non-empty name without '/', '\\' or spaces");
+  s.model = string_of(j.value("model", json("standin")), file + ".model");
+  if (s.model != "standin" && s.model != "lab")
+    throw InputError(file + ".model", "must be \"standin\" (analytic stand-in) or \"lab\" (virtual EPT)");
+  s.fidelity = string_of(j.value("fidelity", json("reduced")), file + ".fidelity");
+  if (s.fidelity != "full" && s.fidelity != "reduced")
+    throw InputError(file + ".fidelity", "must be \"full\" or \"reduced\"");
+  if (j.contains("test_spec")) {
+    if (!j["test_spec"].is_object()) throw InputError(file + ".test_spec", "must be an object");
+    for (const char* k : {"contact", "sigma_1_kPa", "k0_stress_kPa", "seed", "fidelity", "cases", "name"})
+      if (j["test_spec"].contains(k))
+        throw InputError(file + ".test_spec." + k,
+                         "set by the calibration (parameters, data, seed, fidelity)");
+    s.test_spec = j["test_spec"];
+  }
+  if (j.contains("standin")) {
+    check_keys(j["standin"], file + ".standin", {"noise_relative"});
+    s.standin_noise =
+        number_in(j["standin"].value("noise_relative", json(0.0)), file + ".standin.noise_relative", 0, 0.5);
+  }
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_unsigned()) throw InputError(file + ".seed", "must be a non-negative integer");
+    s.seed = j["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("replicates")) s.replicates = integer_in(j["replicates"], file + ".replicates", 1, 100);
+  if (j.contains("threads")) s.threads = integer_in(j["threads"], file + ".threads", 0, 4096);
+
+  if (j.contains("measurements")) {
+    const json& m = j["measurements"];
+    if (!m.is_array() || m.empty()) throw InputError(file + ".measurements", "must be a non-empty array");
+    s.measurements = {false, false, false};
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      const std::string v = string_of(m[i], file + ".measurements[" + std::to_string(i) + "]");
+      if (v == "flow_function")
+        s.measurements.flow_function = true;
+      else if (v == "bulk_density")
+        s.measurements.bulk_density = true;
+      else if (v == "k0")
+        s.measurements.k0 = true;
+      else
+        throw InputError(file + ".measurements[" + std::to_string(i) + "]",
+                         "unknown measurement \"" + v + "\" (allowed: flow_function, bulk_density, k0)");
+    }
+  }
+  if (!s.measurements.flow_function)
+    throw InputError(file + ".measurements",
+                     "must include flow_function (it sets the consolidation stresses)");
+  if (j.contains("weights")) {
+    const std::string at = file + ".weights";
+    check_keys(j["weights"], at, {"flow_function", "bulk_density", "k0"});
+    const json& w = j["weights"];
+    s.weights.flow_function = number_in(w.value("flow_function", json(1.0)), at + ".flow_function", 0, 1e6);
+    s.weights.bulk_density = number_in(w.value("bulk_density", json(1.0)), at + ".bulk_density", 0, 1e6);
+    s.weights.k0 = number_in(w.value("k0", json(1.0)), at + ".k0", 0, 1e6);
+  }
+  if (j.contains("uncertainty")) {
+    const std::string at = file + ".uncertainty";
+    check_keys(j["uncertainty"], at, {"source", "default_relative"});
+    const std::string src = string_of(j["uncertainty"].value("source", json("data")), at + ".source");
+    if (src != "data" && src != "relative")
+      throw InputError(at + ".source", "must be \"data\" or \"relative\"");
+    s.uncertainty_from_data = src == "data";
+    s.default_relative_uncertainty =
+        number_in(j["uncertainty"].value("default_relative", json(0.05)), at + ".default_relative", 1e-6, 10);
+  }
+
+  if (!j.contains("parameters"))
+    throw InputError(file + ".parameters", "missing required field (the free parameters)");
+  s.free = parse_free_parameters(j["parameters"], file + ".parameters");
+  s.fixed = parse_fixed(j.value("fixed", json::object()), file + ".fixed", s.free);
+  if (j.contains("fixed") && j["fixed"].contains("lambda_p"))
+    s.fixed_lambda_p = j["fixed"]["lambda_p"].get<double>();
+
+  if (!j.contains("search")) throw InputError(file + ".search", "missing required field");
+  {
+    const std::string at = file + ".search";
+    check_keys(j["search"], at, {"global", "local", "failure_penalty"});
+    if (j["search"].contains("global")) s.global = parse_stage(j["search"]["global"], at + ".global", true);
+    if (j["search"].contains("local")) s.local = parse_stage(j["search"]["local"], at + ".local", false);
+    if (s.global.algorithm == "none" && s.local.algorithm == "none")
+      throw InputError(at, "needs a global or a local stage (or both)");
+    if (j["search"].contains("failure_penalty"))
+      s.failure_penalty = number_in(j["search"]["failure_penalty"], at + ".failure_penalty", 0, 1e300);
+  }
+
+  // The data and the moisture contents fitted.
+  if (!j.contains("lab_data"))
+    throw InputError(file + ".lab_data", "missing required field (a file in experiments_data/)");
+  s.lab_data_file = string_of(j["lab_data"], file + ".lab_data");
+  s.lab_data = data::load_lab_data(s.lab_data_file);
+  if (!j.contains("moisture")) throw InputError(file + ".moisture", "missing required field");
+  const json& ms = j["moisture"];
+  if (!ms.is_array() || ms.empty()) throw InputError(file + ".moisture", "must be a non-empty array");
+  std::vector<double> bd_mcs, k0_mcs;
+  for (const auto& m : s.lab_data.moisture) {
+    if (m.bulk_density) bd_mcs.push_back(m.mc_percent);
+    if (m.k0) k0_mcs.push_back(m.mc_percent);
+  }
+  const auto entry_at = [&](double mc) -> const data::MoistureData& {
+    for (const auto& m : s.lab_data.moisture)
+      if (m.mc_percent == mc) return m;
+    throw std::logic_error("moisture content vanished");
+  };
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const std::string at = file + ".moisture[" + std::to_string(i) + "]";
+    const json& e = ms[i];
+    check_keys(e, at, {"mc_percent", "bulk_density_mc_percent", "k0_mc_percent", "k0_stress_kPa", "comment"});
+    if (!e.contains("mc_percent")) throw InputError(at + ".mc_percent", "missing required field");
+    MoistureTarget t;
+    t.mc_percent = number_in(e["mc_percent"], at + ".mc_percent", 0, 100);
+    for (const auto& o : s.moisture)
+      if (o.mc_percent == t.mc_percent) throw InputError(at + ".mc_percent", "moisture content listed twice");
+    const data::MoistureData* ff = nullptr;
+    std::string ff_list;
+    for (const auto& m : s.lab_data.moisture) {
+      if (m.flow_function.empty()) continue;
+      ff_list += (ff_list.empty() ? "" : ", ") + format_number(m.mc_percent);
+      if (m.mc_percent == t.mc_percent) ff = &m;
+    }
+    if (!ff)
+      throw InputError(at + ".mc_percent", "no flow function at MC " + format_number(t.mc_percent) +
+                                               " % in " + s.lab_data_file + " (available: " + ff_list + ")");
+    for (const auto& c : ff->flow_function)
+      for (const auto& p : c.points) t.flow_function.push_back(p);
+    std::stable_sort(t.flow_function.begin(), t.flow_function.end(),
+                     [](const auto& a, const auto& b) { return a.sigma_1 < b.sigma_1; });
+    for (const auto& p : t.flow_function)
+      if (t.sigma_1.empty() || t.sigma_1.back() != p.sigma_1) t.sigma_1.push_back(p.sigma_1);
+    if (s.measurements.bulk_density) {
+      t.bulk_density_mc = choose_mc(e, "bulk_density_mc_percent", at + ".bulk_density_mc_percent", bd_mcs,
+                                    t.mc_percent, "bulk density", s.lab_data_file);
+      t.bulk_density = entry_at(*t.bulk_density_mc).bulk_density->points;
+    } else if (e.contains("bulk_density_mc_percent")) {
+      throw InputError(at + ".bulk_density_mc_percent", "bulk_density is not among the measurements");
+    }
+    if (s.measurements.bulk_density && bulk_density_in_range(t).empty())
+      throw InputError(at + ".bulk_density_mc_percent",
+                       "no bulk density point of MC " + format_number(*t.bulk_density_mc) +
+                           " % lies within the flow function's sigma_1 range");
+    if (s.measurements.k0) {
+      t.k0_mc =
+          choose_mc(e, "k0_mc_percent", at + ".k0_mc_percent", k0_mcs, t.mc_percent, "K0", s.lab_data_file);
+      t.k0 = entry_at(*t.k0_mc).k0;
+      t.k0_stress = entry_at(*t.k0_mc).k0->vertical_stress;
+    } else if (e.contains("k0_mc_percent")) {
+      throw InputError(at + ".k0_mc_percent", "k0 is not among the measurements");
+    }
+    if (e.contains("k0_stress_kPa"))
+      t.k0_stress = 1e3 * number_in(e["k0_stress_kPa"], at + ".k0_stress_kPa", 1e-3, 1e6);
+    if (s.model == "lab" && s.measurements.k0 && t.k0_stress >= t.sigma_1.back())
+      throw InputError(at + ".k0_stress_kPa", "the K0 stress must lie below the largest sigma_1 (" +
+                                                  format_number(t.sigma_1.back() / 1e3) +
+                                                  " kPa): the virtual EPT reads K on its loading path");
+    s.moisture.push_back(std::move(t));
+  }
+  return s;
+}
+
+Study load_study(const std::string& file) {
+  return parse_study(read_json_file(file), file);
+}
+
+} // namespace calidem::calib

@@ -1,0 +1,60 @@
+// calidem calibrate STUDY.json: fits the study's free contact parameters to its lab data
+// (calibration/calib/calibrate.hpp), recording every evaluation in runs/<study>/history.h5 and
+// writing reports/<study>/report.json. Interrupted (or stopped by --max-evaluations), the same
+// command resumes from the history.
+#include "calibration/calib/calibrate.hpp"
+#include "calibration/cli/args.hpp"
+#include "calibration/cli/commands.hpp"
+#include "calibration/lab/ept.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace calidem::cli {
+
+int calibrate(const Args& args) {
+  namespace fs = std::filesystem;
+  const auto a = parse_args(args, {"runs", "reports", "max-evaluations", "progress"});
+  if (a.positional.size() != 1) throw dem::InputError("calidem calibrate", "expects one STUDY.json argument");
+  const calib::Study study = calib::load_study(a.positional[0]);
+  calib::CalibrationOptions o;
+  o.runs_dir = a.get("runs", (fs::path("runs") / study.name).string());
+  o.max_new_evaluations = a.integer("max-evaluations", -1, -1, 1000000000);
+  o.progress = a.integer("progress", study.model == "lab" ? 1 : 0, 0, 1) == 1;
+  const std::string out = a.get("reports", (fs::path("reports") / study.name).string());
+  const auto model = calib::make_model(study, o.runs_dir);
+  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s)%s; history %s\n",
+              study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
+              study.joint() ? " (joint)" : " (one search per moisture content)",
+              (fs::path(o.runs_dir) / "history.h5").string().c_str());
+  auto r = calib::calibrate(study, *model, o);
+  if (!r.complete) {
+    std::printf("stopped after %ld new evaluation(s) (%ld replayed from the history); run the same command "
+                "again to continue\n",
+                r.computed, r.replayed);
+    return 3;
+  }
+  std::string command = "calidem calibrate";
+  for (const auto& s : args) command += " " + s;
+  r.report["command"] = command;
+  fs::create_directories(out);
+  const std::string file = (fs::path(out) / "report.json").string();
+  lab::output::write_json(file, r.report);
+  std::printf("%ld evaluation(s): %ld computed, %ld replayed from the history; misfit %.6g -> %s\n",
+              r.report["evaluations"].get<long>(), r.computed, r.replayed, r.report["misfit"].get<double>(),
+              file.c_str());
+  for (const auto& m : r.report["moisture"]) {
+    const auto& p = m["parameters"];
+    std::printf("  MC %g %%: surface energy %.4g J/m^2, k1 %.4g, k2 %.4g, mu_s %.4g, mu_r %.4g; misfit %.4g "
+                "(flow function %.4g, bulk density %.4g, K0 %.4g), flow function R^2 %.3f\n",
+                m["mc_percent"].get<double>(), p["surface_energy_J_m2"].get<double>(),
+                p["k1_N_m1_5"].get<double>(), p["k2_N_m1_5"].get<double>(),
+                p["sliding_friction"].get<double>(), p["rolling_friction"].get<double>(),
+                m["misfit"].get<double>(), m["misfit_terms"]["flow_function"].get<double>(),
+                m["misfit_terms"]["bulk_density"].get<double>(), m["misfit_terms"]["k0"].get<double>(),
+                m["flow_function_r2"].get<double>());
+  }
+  return 0;
+}
+
+} // namespace calidem::cli

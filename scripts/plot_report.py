@@ -1,0 +1,855 @@
+#!/usr/bin/env python3
+"""Figures and one-page summary of a calidem lab-test study report.
+
+    python3 scripts/plot_report.py REPORT.json        (or: calidem plot REPORT.json)
+
+Reads REPORT.json (written by `calidem report`) and the full run summaries beside it
+(<case>/summary.json), and writes next to the report:
+
+    flow_function.png/.svg   sigma_u against sigma_1: simulated levels with their linear fit, lab
+                             points with uncertainty bars, one colour per moisture content
+    bulk_density.png/.svg    bulk density against consolidation stress, simulated and measured
+    lateral_ratio.png/.svg   K = lateral / mean vertical stress on the loading path and on unloading
+                             from the highest sigma_1, with the lab K0 values
+    stress_strain.png/.svg   confined (loading, unloading) and unconfined (crushing) stages
+    fidelity.png/.svg        only when a case has a fidelity check: reduced run against reference
+    summary.md               the key numbers in tables, with links to the figures
+
+Unfinished cases are marked "not finished" everywhere and never drawn as results. A malformed
+report is refused with exit status 2 and a message naming the file and the field; a missing
+plotting dependency gives exit status 1.
+"""
+import json
+import math
+import os
+import sys
+
+
+class ReportError(Exception):
+    """Bad input: the message names the file and the field."""
+
+
+MISSING = object()
+
+
+class Reader:
+    """Checked access to one JSON file: every error names the file and the field path."""
+
+    def __init__(self, path):
+        self.path = path
+        self.name = path
+        try:
+            with open(path, encoding="utf-8") as f:
+                self.root = json.load(f)
+        except FileNotFoundError:
+            raise ReportError(f"{path}: no such file")
+        except json.JSONDecodeError as e:
+            raise ReportError(f"{path}:{e.lineno}: not valid JSON ({e.msg})")
+        except (OSError, UnicodeDecodeError) as e:
+            raise ReportError(f"{path}: cannot read ({e})")
+        if not isinstance(self.root, dict):
+            raise ReportError(f"{path}: expected a JSON object at the top level")
+
+    def fail(self, where, what):
+        raise ReportError(f"{self.name}: {where}: {what}" if where else f"{self.name}: {what}")
+
+    def get(self, obj, key, where, kind, optional=False):
+        """obj[key] checked against kind: 'number' (null reads as NaN), 'int', 'bool', 'str',
+        'dict', 'list', 'numbers' (a list of numbers) or 'any'."""
+        path = f"{where}.{key}" if where else key
+        if not isinstance(obj, dict) or key not in obj:
+            if optional:
+                return None
+            self.fail(path, "missing")
+        v = obj[key]
+        if kind == "any":
+            return v
+        if kind == "number":
+            if v is None:
+                return math.nan
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                self.fail(path, f"expected a number, got {json.dumps(v)[:40]}")
+            return float(v)
+        if kind == "int":
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v):
+                self.fail(path, f"expected an integer, got {json.dumps(v)[:40]}")
+            return int(v)
+        if kind == "numbers":
+            if not isinstance(v, list):
+                self.fail(path, "expected a list of numbers")
+            return [self.get({"i": x}, "i", f"{path}[{i}]", "number") for i, x in enumerate(v)]
+        types = {"bool": bool, "str": str, "dict": dict, "list": list}[kind]
+        if not isinstance(v, types):
+            self.fail(path, f"expected {'an object' if kind == 'dict' else 'a ' + kind}, got "
+                      f"{json.dumps(v)[:40]}")
+        return v
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading the report into plain data (all checks happen here, before anything is written)
+# ---------------------------------------------------------------------------------------------
+
+CURVE_COLUMNS = ("time_s", "height_m", "strain", "top_kPa", "bottom_kPa", "lateral_kPa", "K")
+
+
+def read_curve(r, obj, key, where):
+    c = r.get(obj, key, where, "dict")
+    where = f"{where}.{key}"
+    out = {k: r.get(c, k, where, "numbers") for k in CURVE_COLUMNS}
+    n = len(out["time_s"])
+    for k in CURVE_COLUMNS:
+        if len(out[k]) != n:
+            r.fail(f"{where}.{k}", f"has {len(out[k])} values, time_s has {n}")
+    out["reference_height_m"] = r.get(c, "reference_height_m", where, "number")
+    return out
+
+
+def read_summary(path, case_name):
+    """The full run summary of a finished case: the loading curve and each level's curves."""
+    if not os.path.exists(path):
+        raise ReportError(f"{path}: missing: the report says case '{case_name}' finished, so "
+                          "`calidem report` should have copied its summary.json here")
+    r = Reader(path)
+    s = r.root
+    fl = r.get(s, "fill_and_loading", "", "dict")
+    out = {"loading": read_curve(r, fl, "loading", "fill_and_loading"), "levels": []}
+    for i, l in enumerate(r.get(s, "levels", "", "list")):
+        w = f"levels[{i}]"
+        out["levels"].append({
+            "sigma_1_kPa": r.get(l, "sigma_1_kPa", w, "number"),
+            "sigma_u_kPa": r.get(l, "sigma_u_kPa", w, "number"),
+            "peak_strain": r.get(l, "peak_strain", w, "number"),
+            "height_m": r.get(l, "height_m", w, "number"),
+            "top_stress_kPa": r.get(l, "top_stress_kPa", w, "number", optional=True),
+            "crushing": read_curve(r, l, "crushing", w),
+            "unloading": read_curve(r, l, "unloading", w),
+        })
+    return out
+
+
+def read_lab(r, lab, w):
+    out = {"lab_data": r.get(lab, "lab_data", w, "str"), "mc_percent": r.get(lab, "mc_percent", w, "number"),
+           "material": r.get(lab, "material", w, "str", optional=True) or ""}
+    ff = r.get(lab, "flow_function", w, "dict", optional=True)
+    if ff is not None:
+        wf = f"{w}.flow_function"
+        pts = []
+        for i, p in enumerate(r.get(ff, "points", wf, "list")):
+            wp = f"{wf}.points[{i}]"
+            pts.append({"sigma_1_kPa": r.get(p, "sigma_1_kPa", wp, "number"),
+                        "lab_sigma_u_kPa": r.get(p, "lab_sigma_u_kPa", wp, "number"),
+                        "lab_uncertainty_kPa": r.get(p, "lab_uncertainty_kPa", wp, "number"),
+                        "sim_sigma_u_kPa": r.get(p, "sim_sigma_u_kPa", wp, "number"),
+                        "relative_deviation": r.get(p, "relative_deviation", wp, "number", optional=True),
+                        "extrapolated": bool(r.get(p, "extrapolated", wp, "bool", optional=True))})
+        out["flow_function"] = {
+            "lab_mc_percent": r.get(ff, "lab_mc_percent", wf, "number"), "points": pts,
+            "r2_sim_vs_lab": r.get(ff, "r2_sim_vs_lab", wf, "number", optional=True),
+            "rms_residual_kPa": r.get(ff, "rms_residual_kPa", wf, "number", optional=True),
+            "chi2_per_point": r.get(ff, "chi2_per_point", wf, "number", optional=True)}
+    bd = r.get(lab, "bulk_density", w, "dict", optional=True)
+    if bd is not None:
+        wb = f"{w}.bulk_density"
+        pts = []
+        for i, p in enumerate(r.get(bd, "points", wb, "list")):
+            wp = f"{wb}.points[{i}]"
+            pts.append({k: r.get(p, k, wp, "number") for k in
+                        ("sigma_1_kPa", "sim_kg_m3", "lab_kg_m3", "lab_uncertainty_kg_m3", "relative_deviation")})
+        out["bulk_density"] = {"lab_mc_percent": r.get(bd, "lab_mc_percent", wb, "number"), "points": pts}
+    k0 = r.get(lab, "k0", w, "dict", optional=True)
+    if k0 is not None:
+        wk = f"{w}.k0"
+        out["k0"] = {k: r.get(k0, k, wk, "number") for k in
+                     ("lab_mc_percent", "lab_k0", "lab_uncertainty", "lab_vertical_stress_kPa", "sim_k0",
+                      "sim_vertical_stress_kPa")}
+    return out
+
+
+def read_fidelity(r, fc, w):
+    out = {"complete": r.get(fc, "complete", w, "bool"), "reference": r.get(fc, "reference", w, "str")}
+    if not out["complete"]:
+        out["note"] = r.get(fc, "note", w, "str", optional=True) or "the reference run has not finished"
+        return out
+    pts = []
+    for i, p in enumerate(r.get(fc, "points", w, "list")):
+        wp = f"{w}.points[{i}]"
+        pts.append({k: r.get(p, k, wp, "number") for k in
+                    ("sigma_1_kPa", "sigma_u_kPa", "reference_sigma_u_kPa", "sigma_u_deviation",
+                     "bulk_density_kg_m3", "reference_bulk_density_kg_m3", "bulk_density_deviation")})
+    out["points"] = pts
+    out["max_abs_sigma_u_deviation"] = r.get(fc, "max_abs_sigma_u_deviation", w, "number")
+    out["max_abs_bulk_density_deviation"] = r.get(fc, "max_abs_bulk_density_deviation", w, "number")
+    k0 = r.get(fc, "k0", w, "dict", optional=True)
+    if k0 is not None:
+        out["k0"] = {k: r.get(k0, k, f"{w}.k0", "number") for k in ("k0", "reference_k0", "deviation")}
+    cost = r.get(fc, "cost", w, "dict")
+    out["cost"] = {k: r.get(cost, k, f"{w}.cost", "number") for k in
+                   ("wall_s", "reference_wall_s", "fraction_of_reference")}
+    return out
+
+
+def read_report(path):
+    r = Reader(path)
+    rep = r.root
+    folder = os.path.dirname(os.path.abspath(path))
+    report = {"path": path, "folder": folder,
+              "complete": r.get(rep, "complete", "", "bool"),
+              "study": r.get(rep, "study", "", "str", optional=True) or "",
+              "command": r.get(rep, "command", "", "str", optional=True) or "",
+              "provenance": r.get(rep, "provenance", "", "dict", optional=True) or {},
+              "cases": []}
+    config = r.get(rep, "study_config", "", "dict", optional=True) or {}
+    report["name"] = config.get("name") if isinstance(config.get("name"), str) else \
+        os.path.splitext(os.path.basename(report["study"]))[0] or "study"
+    planned = config.get("sigma_1_kPa") if isinstance(config.get("sigma_1_kPa"), list) else None
+    cases = r.get(rep, "cases", "", "list")
+    if not cases:
+        r.fail("cases", "the report has no cases")
+    for i, c in enumerate(cases):
+        w = f"cases[{i}]"
+        if not isinstance(c, dict):
+            r.fail(w, "expected an object")
+        case = {"name": r.get(c, "name", w, "str"), "complete": r.get(c, "complete", w, "bool")}
+        if not case["complete"]:
+            done = []
+            for j, l in enumerate(r.get(c, "finished_levels", w, "list")):
+                wl = f"{w}.finished_levels[{j}]"
+                done.append({k: r.get(l, k, wl, "number") for k in
+                             ("sigma_1_kPa", "sigma_u_kPa", "bulk_density_kg_m3")})
+            case["finished_levels"] = done
+            case["planned_sigma_1_kPa"] = planned
+            report["cases"].append(case)
+            continue
+        case["fidelity"] = r.get(c, "fidelity", w, "any")
+        case["particles"] = r.get(c, "particles", w, "any")
+        case["surface_energy_J_m2"] = r.get(c, "surface_energy_J_m2", w, "number")
+        ff = r.get(c, "flow_function", w, "dict")
+        wf = f"{w}.flow_function"
+        case["flow_function"] = {k: r.get(ff, k, wf, "number") for k in ("slope", "intercept_kPa", "r2")}
+        levels = []
+        for j, l in enumerate(r.get(c, "levels", w, "list")):
+            wl = f"{w}.levels[{j}]"
+            levels.append({k: r.get(l, k, wl, "number") for k in
+                           ("sigma_1_kPa", "sigma_u_kPa", "bulk_density_kg_m3", "lateral_ratio",
+                            "peak_strain", "confined_strain")})
+            levels[-1]["crush_ended"] = r.get(l, "crush_ended", wl, "any", optional=True)
+        if not levels:
+            r.fail(f"{w}.levels", "a finished case needs its levels")
+        case["levels"] = levels
+        k0 = r.get(c, "k0_from_loading", w, "any")
+        if k0 is None:
+            case["k0_from_loading"] = None
+        else:
+            if not isinstance(k0, dict):
+                r.fail(f"{w}.k0_from_loading", "expected an object or null")
+            case["k0_from_loading"] = {"K": r.get(k0, "K", f"{w}.k0_from_loading", "number"),
+                                       "vertical_stress_kPa": r.get(k0, "vertical_stress_kPa",
+                                                                    f"{w}.k0_from_loading", "number")}
+        cost = r.get(c, "cost", w, "dict")
+        case["cost"] = {"wall_s": r.get(cost, "wall_s", f"{w}.cost", "number"),
+                        "steps": r.get(cost, "steps", f"{w}.cost", "number", optional=True)}
+        commits = r.get(c, "built_by_commits", w, "list", optional=True) or []
+        case["built_by_commits"] = [str(x) for x in commits]
+        lab = r.get(c, "lab", w, "dict", optional=True)
+        case["lab"] = read_lab(r, lab, f"{w}.lab") if lab is not None else None
+        fc = r.get(c, "fidelity_check", w, "dict", optional=True)
+        case["fidelity_check"] = read_fidelity(r, fc, f"{w}.fidelity_check") if fc is not None else None
+        case["summary"] = read_summary(os.path.join(folder, case["name"], "summary.json"), case["name"])
+        report["cases"].append(case)
+    return report
+
+
+# ---------------------------------------------------------------------------------------------
+# Lab data files (experiments_data/*.json): the whole data set, for every moisture content
+# ---------------------------------------------------------------------------------------------
+
+def find_lab_file(name, report):
+    if os.path.isabs(name):
+        return name if os.path.exists(name) else None
+    here = os.path.dirname(os.path.abspath(__file__))
+    bases = [os.getcwd(), report["folder"], os.path.dirname(os.path.abspath(report["study"] or ".")),
+             os.path.dirname(here)]
+    for b in bases:
+        p = os.path.join(b, name)
+        if os.path.exists(p):
+            return p
+    return None
+
+
+def as_list(v, n):
+    return list(v) if isinstance(v, list) else [v] * n
+
+
+def load_lab_file(name, report, warnings):
+    """The lab data set's measurements per moisture content, or None (with a warning) when the
+    file is not found or not readable: the figures then show the lab points the report holds."""
+    path = find_lab_file(name, report)
+    if path is None:
+        warnings.append(f"lab data file {name} not found: the figures show only the lab points in the report")
+        return None
+    try:
+        with open(path, encoding="utf-8") as f:
+            d = json.load(f)
+        out = {"name": d.get("name", name), "flow_function": [], "bulk_density": [], "k0": []}
+        for m in d["moisture"]:
+            mc = float(m["mc_percent"])
+            for curve in m.get("flow_function", []):
+                s1 = curve["sigma_1_kPa"]
+                out["flow_function"].append({"mc": mc, "sigma_1": s1, "sigma_u": curve["sigma_u_kPa"],
+                                             "u": as_list(curve["sigma_u_uncertainty_kPa"], len(s1))})
+            if "bulk_density" in m:
+                b = m["bulk_density"]
+                s1 = b["sigma_1_kPa"]
+                out["bulk_density"].append({"mc": mc, "sigma_1": s1, "rho": b["density_kg_m3"],
+                                            "u": as_list(b["density_uncertainty_kg_m3"], len(s1))})
+            if "k0" in m:
+                k = m["k0"]
+                out["k0"].append({"mc": mc, "stress": float(k["vertical_stress_kPa"]), "k0": float(k["k0"]),
+                                  "u": float(k["k0_uncertainty"])})
+        return out
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        warnings.append(f"lab data file {path} not readable ({e}): the figures show only the report's lab points")
+        return None
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------------------------
+
+# tab10 without its grey (grey is kept for "other moisture contents" and unfinished cases).
+PALETTE = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#bcbd22", "#17becf"]
+CASE_MARKERS = ["o", "s", "^", "D", "v", "P", "X", "<", ">"]
+NO_MC_COLOURS = ["#000000", "#555555", "#003f5c", "#7a5195"]
+UNFINISHED = "#9a9a9a"
+# Axis and legend symbols (matplotlib mathtext, upright subscripts).
+S1, SU, K0 = r"σ$_\mathrm{1}$", r"σ$_\mathrm{u}$", r"K$_\mathrm{0}$"
+
+
+def fmt_mc(mc):
+    return f"{mc:g} %"
+
+
+def fmt(x, digits=3, signed=False):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "—"
+    s = f"{x:+.{digits}g}" if signed else f"{x:.{digits}g}"
+    return s
+
+
+def fix(x, decimals):
+    if x is None or not math.isfinite(x):
+        return "—"
+    return f"{x:.{decimals}f}"
+
+
+def pct(x):
+    if x is None or not math.isfinite(x):
+        return "—"
+    return f"{100 * x:+.1f} %"
+
+
+class Style:
+    """Colour per moisture content (the same in every figure), marker per case."""
+
+    def __init__(self, report, labs):
+        mcs = set()
+        for c in report["cases"]:
+            if c["complete"] and c["lab"]:
+                mcs.add(c["lab"]["mc_percent"])
+                for k in ("flow_function", "bulk_density", "k0"):
+                    if k in c["lab"]:
+                        mcs.add(c["lab"][k]["lab_mc_percent"])
+        for lab in labs.values():
+            if lab:
+                mcs.update(x["mc"] for x in lab["flow_function"])
+                mcs.update(x["mc"] for x in lab["k0"])
+        self.mc_colour = {mc: PALETTE[i % len(PALETTE)] for i, mc in enumerate(sorted(mcs))}
+        self.case_marker, self.case_colour = {}, {}
+        no_mc = 0
+        for i, c in enumerate(report["cases"]):
+            self.case_marker[c["name"]] = CASE_MARKERS[i % len(CASE_MARKERS)]
+            if not c["complete"]:
+                self.case_colour[c["name"]] = UNFINISHED
+            elif c["lab"]:
+                self.case_colour[c["name"]] = self.mc_colour[c["lab"]["mc_percent"]]
+            else:
+                self.case_colour[c["name"]] = NO_MC_COLOURS[no_mc % len(NO_MC_COLOURS)]
+                no_mc += 1
+
+    def case_label(self, c):
+        if c["lab"]:
+            return f"{c['name']} (MC {fmt_mc(c['lab']['mc_percent'])})"
+        return c["name"]
+
+
+def setup_matplotlib():
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        print(f"plot_report.py: matplotlib is missing ({e}); install it: apt-get install python3-matplotlib "
+              "python3-numpy (or bash scripts/install-deps.sh)", file=sys.stderr)
+        sys.exit(1)
+    plt.rcParams.update({
+        "font.size": 10, "axes.titlesize": 11, "axes.labelsize": 10, "legend.fontsize": 8.5,
+        "axes.grid": True, "grid.alpha": 0.3, "savefig.dpi": 150, "svg.fonttype": "none",
+        "figure.constrained_layout.use": True, "errorbar.capsize": 3,
+        "svg.hashsalt": "calidem",  # reproducible SVG ids
+    })
+    return plt
+
+
+def save(plt, fig, folder, stem, written):
+    for ext in ("png", "svg"):
+        p = os.path.join(folder, f"{stem}.{ext}")
+        fig.savefig(p, metadata={"Date": None} if ext == "svg" else None)
+        written.append(p)
+    plt.close(fig)
+
+
+def legend_outside(ax, **kw):
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False, **kw)
+
+
+def empty_note(ax, text):
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="#444444")
+
+
+def unfinished_label(c):
+    done = ", ".join(f"{l['sigma_1_kPa']:g}" for l in c["finished_levels"]) or "none"
+    planned = c.get("planned_sigma_1_kPa")
+    of = f" of {len(planned)}" if planned else ""
+    return f"{c['name']}: NOT FINISHED ({len(c['finished_levels'])}{of} levels: {done} kPa)"
+
+
+def lab_title(labs):
+    names = sorted({lab["name"] for lab in labs.values() if lab})
+    return ", ".join(names)
+
+
+def plot_flow_function(plt, report, labs, style, folder, written):
+    fig, ax = plt.subplots(figsize=(9.0, 5.2))
+    xmax = 0.0
+    shown_mc = set()
+    # Lab: every moisture content of every data set used, open markers with uncertainty bars.
+    for lab in labs.values():
+        if not lab:
+            continue
+        for curve in sorted(lab["flow_function"], key=lambda x: x["mc"]):
+            label = None if curve["mc"] in shown_mc else f"lab {lab['name']}, MC {fmt_mc(curve['mc'])}"
+            shown_mc.add(curve["mc"])
+            ax.errorbar(curve["sigma_1"], curve["sigma_u"], yerr=curve["u"], fmt="o--", mfc="white", ms=5,
+                        lw=0.9, color=style.mc_colour[curve["mc"]], label=label, zorder=2)
+            xmax = max(xmax, max(curve["sigma_1"]))
+    # Lab points in the report whose data file was not found.
+    for c in report["cases"]:
+        if c["complete"] and c["lab"] and "flow_function" in c["lab"] and not labs.get(c["lab"]["lab_data"]):
+            ff = c["lab"]["flow_function"]
+            if ff["lab_mc_percent"] in shown_mc:
+                continue
+            shown_mc.add(ff["lab_mc_percent"])
+            p = ff["points"]
+            ax.errorbar([x["sigma_1_kPa"] for x in p], [x["lab_sigma_u_kPa"] for x in p],
+                        yerr=[x["lab_uncertainty_kPa"] for x in p], fmt="o--", mfc="white", ms=5, lw=0.9,
+                        color=style.mc_colour[ff["lab_mc_percent"]],
+                        label=f"lab {c['lab']['material']}, MC {fmt_mc(ff['lab_mc_percent'])}", zorder=2)
+            xmax = max([xmax] + [x["sigma_1_kPa"] for x in p])
+    for c in report["cases"]:
+        xs = [l["sigma_1_kPa"] for l in (c["levels"] if c["complete"] else c["finished_levels"])]
+        xmax = max([xmax] + xs)
+    xline = [0.0, 1.05 * xmax if xmax > 0 else 1.0]
+    # Simulated: filled markers and the linear fit (solid).
+    for c in report["cases"]:
+        m = style.case_marker[c["name"]]
+        if not c["complete"]:
+            l = c["finished_levels"]
+            if l:
+                ax.plot([x["sigma_1_kPa"] for x in l], [x["sigma_u_kPa"] for x in l], ls="none", marker=m, ms=7,
+                        mfc="none", mec=UNFINISHED, mew=1.5, label=unfinished_label(c), zorder=3)
+            continue
+        col = style.case_colour[c["name"]]
+        f = c["flow_function"]
+        ax.plot([x["sigma_1_kPa"] for x in c["levels"]], [x["sigma_u_kPa"] for x in c["levels"]], ls="none",
+                marker=m, ms=7, color=col, mec="black", mew=0.6, zorder=4,
+                label=f"sim {style.case_label(c)}")
+        ax.plot(xline, [f["intercept_kPa"] + f["slope"] * x for x in xline], "-", color=col, lw=1.6, zorder=3,
+                label=(f"  fit: {f['slope']:.3f} {S1} {'+' if f['intercept_kPa'] >= 0 else '−'} "
+                       f"{abs(f['intercept_kPa']):.2f} kPa, R$^2$ {f['r2']:.3f}"))
+    ax.set_xlim(0, xline[1])
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel(f"consolidation stress {S1} (kPa)")
+    ax.set_ylabel(f"unconfined yield strength {SU} (kPa)")
+    ax.set_title("Flow function" + (f" — lab: {lab_title(labs)}" if lab_title(labs) else ""))
+    ax.text(0.01, 0.99, "filled: simulated; open, dashed: lab (±1 standard uncertainty)", transform=ax.transAxes,
+            ha="left", va="top", fontsize=8, color="#444444")
+    legend_outside(ax)
+    save(plt, fig, folder, "flow_function", written)
+
+
+def plot_bulk_density(plt, report, labs, style, folder, written):
+    fig, ax = plt.subplots(figsize=(9.0, 5.2))
+    used = {}  # lab file -> MCs the report compared against
+    for c in report["cases"]:
+        if c["complete"] and c["lab"] and "bulk_density" in c["lab"]:
+            used.setdefault(c["lab"]["lab_data"], set()).add(c["lab"]["bulk_density"]["lab_mc_percent"])
+            style.mc_colour.setdefault(c["lab"]["bulk_density"]["lab_mc_percent"],
+                                       PALETTE[len(style.mc_colour) % len(PALETTE)])
+    for name, mcs in used.items():
+        lab = labs.get(name)
+        if lab:
+            others = [b for b in lab["bulk_density"] if b["mc"] not in mcs]
+            other_mcs = ", ".join(f"{o['mc']:g}" for o in others)
+            for k, b in enumerate(others):
+                ax.plot(b["sigma_1"], b["rho"], "-", color="#c8c8c8", lw=0.9, zorder=1,
+                        label=f"lab {lab['name']}, other MCs ({other_mcs} %)" if k == 0 else None)
+            for b in lab["bulk_density"]:
+                if b["mc"] in mcs:
+                    ax.errorbar(b["sigma_1"], b["rho"], yerr=b["u"], fmt="o--", mfc="white", ms=5, lw=0.9,
+                                color=style.mc_colour[b["mc"]], zorder=2,
+                                label=f"lab {lab['name']}, MC {fmt_mc(b['mc'])}")
+        else:
+            for c in report["cases"]:
+                if c["complete"] and c["lab"] and c["lab"]["lab_data"] == name and "bulk_density" in c["lab"]:
+                    bd = c["lab"]["bulk_density"]
+                    p = bd["points"]
+                    ax.errorbar([x["sigma_1_kPa"] for x in p], [x["lab_kg_m3"] for x in p],
+                                yerr=[x["lab_uncertainty_kg_m3"] for x in p], fmt="o--", mfc="white", ms=5,
+                                lw=0.9, color=style.mc_colour[bd["lab_mc_percent"]], zorder=2,
+                                label=f"lab {c['lab']['material']}, MC {fmt_mc(bd['lab_mc_percent'])} "
+                                      f"(interpolated at {S1})")
+    for c in report["cases"]:
+        m = style.case_marker[c["name"]]
+        if not c["complete"]:
+            l = c["finished_levels"]
+            if l:
+                ax.plot([x["sigma_1_kPa"] for x in l], [x["bulk_density_kg_m3"] for x in l], ls="none", marker=m,
+                        ms=7, mfc="none", mec=UNFINISHED, mew=1.5, label=unfinished_label(c), zorder=3)
+            continue
+        l = c["levels"]
+        ax.plot([x["sigma_1_kPa"] for x in l], [x["bulk_density_kg_m3"] for x in l], "-", marker=m, ms=7,
+                color=style.case_colour[c["name"]], mec="black", mew=0.6, lw=1.6, zorder=4,
+                label=f"sim {style.case_label(c)}")
+    ax.set_xlim(left=0)
+    ax.set_xlabel(f"consolidation stress {S1} (kPa)")
+    ax.set_ylabel("bulk density (kg/m$^3$)")
+    ax.set_title("Bulk density under consolidation")
+    ax.text(0.01, 0.99, "filled: simulated; open, dashed: lab (±1 standard uncertainty)", transform=ax.transAxes,
+            ha="left", va="top", fontsize=8, color="#444444")
+    legend_outside(ax)
+    save(plt, fig, folder, "bulk_density", written)
+
+
+def mean_vertical(curve):
+    return [0.5 * (a + b) for a, b in zip(curve["top_kPa"], curve["bottom_kPa"])]
+
+
+LOW_STRESS_FRACTION = 0.05
+
+
+def plot_lateral_ratio(plt, report, labs, style, folder, written):
+    fig, ax = plt.subplots(figsize=(9.0, 5.2))
+    ys = []
+    drew = False
+    for c in report["cases"]:
+        if not c["complete"]:
+            continue
+        col = style.case_colour[c["name"]]
+        s = c["summary"]
+        v, k = mean_vertical(s["loading"]), s["loading"]["K"]
+        vmax = max(v) if v else 0.0
+        pts = [(a, b) for a, b in zip(v, k) if a > LOW_STRESS_FRACTION * vmax]
+        if pts:
+            ax.plot(*zip(*pts), "-", color=col, lw=1.6, label=f"sim {style.case_label(c)}: loading")
+            ys += [b for _, b in pts]
+            drew = True
+        if s["levels"]:
+            top = max(s["levels"], key=lambda l: l["sigma_1_kPa"])
+            u = top["unloading"]
+            vu = mean_vertical(u)
+            pts = [(a, b) for a, b in zip(vu, u["K"]) if a > LOW_STRESS_FRACTION * top["sigma_1_kPa"]]
+            if pts:
+                ax.plot(*zip(*pts), "--", color=col, lw=1.4,
+                        label=f"  unloading from {S1} = {top['sigma_1_kPa']:g} kPa")
+                ys += [b for _, b in pts]
+        k0 = c["k0_from_loading"]
+        if k0 and math.isfinite(k0["K"]):
+            ax.plot([k0["vertical_stress_kPa"]], [k0["K"]], marker=style.case_marker[c["name"]], ms=9, color=col,
+                    mec="black", ls="none", zorder=5,
+                    label=f"  {K0} from loading: {k0['K']:.3f} at {k0['vertical_stress_kPa']:g} kPa")
+            ys.append(k0["K"])
+    shown = False
+    for lab in labs.values():
+        if not lab:
+            continue
+        for p in sorted(lab["k0"], key=lambda x: x["mc"]):
+            ax.errorbar([p["stress"]], [p["k0"]], yerr=[p["u"]], fmt="D", mfc="white", ms=5, mew=1.4,
+                        color=style.mc_colour[p["mc"]], zorder=6,
+                        label=f"lab {lab['name']} {K0}, MC {fmt_mc(p['mc'])}: {p['k0']:.3f}")
+            ys.append(p["k0"] + p["u"])
+            shown = True
+    if not shown:  # lab file not found: the report's K0 comparisons
+        seen = set()
+        for c in report["cases"]:
+            if c["complete"] and c["lab"] and "k0" in c["lab"]:
+                k = c["lab"]["k0"]
+                if k["lab_mc_percent"] in seen:
+                    continue
+                seen.add(k["lab_mc_percent"])
+                ax.errorbar([k["lab_vertical_stress_kPa"]], [k["lab_k0"]], yerr=[k["lab_uncertainty"]], fmt="D",
+                            mfc="white", ms=7, mew=1.5, color=style.mc_colour[k["lab_mc_percent"]], zorder=6,
+                            label=f"lab {K0}, MC {fmt_mc(k['lab_mc_percent'])}: {k['lab_k0']:.3f}")
+                ys.append(k["lab_k0"] + k["lab_uncertainty"])
+    if not drew:
+        empty_note(ax, "no finished case")
+    ys = [y for y in ys if math.isfinite(y)]
+    ax.set_ylim(0, max(1.0, 1.1 * max(ys)) if ys else 1.0)
+    ax.set_xlim(left=0)
+    ax.set_xlabel("mean vertical stress (top + bottom)/2 (kPa)")
+    ax.set_ylabel("K = lateral / mean vertical stress (–)")
+    ax.set_title("Lateral stress ratio in the confined stage")
+    ax.text(0.01, 0.01, f"points below {LOW_STRESS_FRACTION:.0%} of the largest vertical stress not shown "
+            "(K is undefined as the stress vanishes)", transform=ax.transAxes, ha="left", va="bottom",
+            fontsize=8, color="#444444")
+    legend_outside(ax)
+    save(plt, fig, folder, "lateral_ratio", written)
+
+
+def plot_stress_strain(plt, report, style, folder, written):
+    done = [c for c in report["cases"] if c["complete"]]
+    rows = max(1, len(done))
+    fig, axes = plt.subplots(rows, 2, figsize=(11.0, 4.9 * rows), squeeze=False)
+    if not done:
+        for ax in axes[0]:
+            empty_note(ax, "no finished case")
+    cmap = plt.get_cmap("viridis")
+    for row, c in zip(axes, done):
+        s = c["summary"]
+        levels = sorted(s["levels"], key=lambda l: l["sigma_1_kPa"])
+        n = len(levels)
+        colours = [cmap(0.85 * i / max(1, n - 1)) for i in range(n)]
+        ax = row[0]
+        lo = s["loading"]
+        ax.plot(lo["strain"], lo["top_kPa"], "-", color="black", lw=1.5, label="loading (top platen)")
+        h0 = lo["reference_height_m"]
+        for l, col in zip(levels, colours):
+            u = l["unloading"]
+            if h0 > 0 and u["height_m"]:
+                # Unloading starts from the level's consolidated state (its record's height and stress).
+                h, top = list(u["height_m"]), list(u["top_kPa"])
+                if l["top_stress_kPa"] is not None and math.isfinite(l["top_stress_kPa"]):
+                    h, top = [l["height_m"]] + h, [l["top_stress_kPa"]] + top
+                ax.plot([(h0 - x) / h0 for x in h], top, "--", color=col, lw=1.4,
+                        label=f"unloading from {l['sigma_1_kPa']:g} kPa")
+        ax.set_xlabel("confined strain (fill height − height) / fill height (–)")
+        ax.set_ylabel("vertical stress, top platen (kPa)")
+        ax.set_title(f"{c['name']}: confined stage")
+        ax.set_xlim(left=0)
+        ax.set_ylim(bottom=0)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=2, frameon=False)
+        ax = row[1]
+        for l, col in zip(levels, colours):
+            cr = l["crushing"]
+            ax.plot([100 * e for e in cr["strain"]], cr["top_kPa"], "-", color=col, lw=1.5,
+                    label=f"{S1} = {l['sigma_1_kPa']:g} kPa: {SU} = {fix(l['sigma_u_kPa'], 2)} kPa")
+            if math.isfinite(l["sigma_u_kPa"]) and math.isfinite(l["peak_strain"]):
+                ax.plot([100 * l["peak_strain"]], [l["sigma_u_kPa"]], "o", color=col, mec="black", ms=6)
+        ax.set_xlabel("unconfined strain from the crush start (%)")
+        ax.set_ylabel("vertical stress, top platen (kPa)")
+        ax.set_title(f"{c['name']}: unconfined crushing (dot: peak {SU})")
+        ax.set_xlim(left=0)
+        ax.set_ylim(bottom=0)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncol=1, frameon=False)
+    unfinished = [c["name"] for c in report["cases"] if not c["complete"]]
+    if unfinished:
+        fig.suptitle(f"not finished, not shown: {', '.join(unfinished)}", fontsize=9, color="#aa0000")
+    save(plt, fig, folder, "stress_strain", written)
+
+
+def plot_fidelity(plt, report, style, folder, written):
+    checks = [c for c in report["cases"] if c["complete"] and c["fidelity_check"] and c["fidelity_check"]["complete"]]
+    if not checks:
+        return False
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11.0, 4.6))
+    hi = 0.0
+    for c in checks:
+        p = c["fidelity_check"]["points"]
+        col, m = style.case_colour[c["name"]], style.case_marker[c["name"]]
+        ref = [x["reference_sigma_u_kPa"] for x in p]
+        red = [x["sigma_u_kPa"] for x in p]
+        hi = max([hi] + [v for v in ref + red if math.isfinite(v)])
+        ax1.plot(ref, red, ls="none", marker=m, ms=8, color=col, mec="black",
+                 label=f"{c['name']} vs {os.path.basename(c['fidelity_check']['reference'].rstrip('/'))}: "
+                       f"max |dev| {100 * c['fidelity_check']['max_abs_sigma_u_deviation']:.1f} %")
+        s1 = [x["sigma_1_kPa"] for x in p]
+        ax2.plot(s1, [100 * x["sigma_u_deviation"] for x in p], "-", marker=m, color=col, mec="black",
+                 label=f"{c['name']}: {SU}")
+        ax2.plot(s1, [100 * x["bulk_density_deviation"] for x in p], ":", marker=m, mfc="white", color=col,
+                 label=f"{c['name']}: bulk density")
+    top = 1.1 * hi if hi > 0 else 1.0
+    ax1.fill_between([0, top], [0, 0.9 * top], [0, 1.1 * top], color="#dddddd", label="±10 %", zorder=0)
+    ax1.plot([0, top], [0, top], "-", color="#666666", lw=1, label="equal", zorder=1)
+    ax1.set_xlim(0, top)
+    ax1.set_ylim(0, top)
+    ax1.set_aspect("equal")
+    ax1.set_xlabel(f"{SU} of the reference run (kPa)")
+    ax1.set_ylabel(f"{SU} of the reduced run (kPa)")
+    ax1.set_title(f"Reduced against reference: {SU}")
+    ax1.legend(loc="upper left", frameon=False)
+    ax2.axhline(0, color="#666666", lw=1)
+    ax2.axhspan(-10, 10, color="#eeeeee", zorder=0)
+    ax2.set_xlabel(f"consolidation stress {S1} (kPa)")
+    ax2.set_ylabel("deviation from the reference (%)")
+    ax2.set_title("Deviation per level (band: ±10 %)")
+    ax2.legend(loc="best", frameon=False)
+    save(plt, fig, folder, "fidelity", written)
+    return True
+
+
+# ---------------------------------------------------------------------------------------------
+# summary.md
+# ---------------------------------------------------------------------------------------------
+
+def md_table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(x) for x in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def write_summary(report, figures, warnings, folder):
+    prov = report["provenance"]
+    lines = [f"# Study {report['name']}: summary", ""]
+    status = "complete" if report["complete"] else "**INCOMPLETE: some cases have not finished**"
+    lines.append(f"Report [`report.json`](report.json) ({status}); study `{report['study']}`; "
+                 f"made {prov.get('time_utc', '?')} by calidem {prov.get('calidem_version', '?')}, "
+                 f"commit `{prov.get('git_commit', '?')}`.")
+    lines.append("")
+    lines.append("Figures: " + " · ".join(f"[{title}]({stem}.png) ([svg]({stem}.svg))" for stem, title in figures))
+    lines.append("")
+    rows = []
+    for c in report["cases"]:
+        if not c["complete"]:
+            done = ", ".join(f"{l['sigma_1_kPa']:g}" for l in c["finished_levels"])
+            planned = c.get("planned_sigma_1_kPa")
+            of = f", {len(c['finished_levels'])} of {len(planned)}" if planned else ""
+            rows.append([f"**{c['name']}**", f"**not finished** (levels done: {done + ' kPa' if done else 'none'}{of})"]
+                        + ["—"] * 8)
+            continue
+        f, lab = c["flow_function"], c["lab"] or {}
+        k0 = c["k0_from_loading"]
+        labk = lab.get("k0")
+        k0s = fmt(k0["K"]) if k0 else "—"
+        if labk:
+            k0s += f" (lab {labk['lab_k0']:.3f} ± {labk['lab_uncertainty']:.3f})"
+        ffl = lab.get("flow_function")
+        fit_lab = f"{fmt(ffl['r2_sim_vs_lab'])} / {fmt(ffl['rms_residual_kPa'])}" if ffl else "—"
+        fc = c["fidelity_check"]
+        if fc and fc["complete"]:
+            fid = f"{c['fidelity']}; σᵤ max {100 * fc['max_abs_sigma_u_deviation']:.1f} % from ref."
+        else:
+            fid = str(c["fidelity"]) + ("; reference not finished" if fc else "")
+        rows.append([f"**{c['name']}**", "finished", fmt(c["surface_energy_J_m2"]), fid, str(c["particles"]),
+                     f"{f['slope']:.4f} / {f['intercept_kPa']:.3f} / {f['r2']:.3f}", fit_lab, k0s,
+                     f"{c['cost']['wall_s']:.1f} s" + (f", {c['cost']['steps']:,.0f} steps"
+                                                       if c["cost"]["steps"] is not None and
+                                                       math.isfinite(c["cost"]["steps"]) else ""),
+                     ", ".join(f"`{x[:10]}`" for x in c["built_by_commits"]) or "—"])
+    lines.append(md_table(["case", "status", "surface energy (J/m²)", "fidelity", "particles",
+                           "fit slope / intercept (kPa) / R²", "vs lab: R² / rms (kPa)", "K₀", "cost", "commits"],
+                          rows))
+    lines += ["", "Fit: the simulated flow function's straight line σᵤ = slope σ₁ + intercept. vs lab: the "
+                  "simulated σᵤ interpolated at the lab's σ₁. K₀: K on the loading path at the K₀ test's stress."]
+    for c in report["cases"]:
+        lines += ["", f"## {c['name']}" + ("" if c["complete"] else " — not finished"), ""]
+        if not c["complete"]:
+            lines.append("**Not finished**: partial levels below, not a result; figures draw them as open grey "
+                         "markers and the fit, K and stress-strain figures leave the case out.")
+            if c["finished_levels"]:
+                lines += ["", md_table(["σ₁ (kPa)", "σᵤ (kPa)", "bulk density (kg/m³)"],
+                                       [[f"{l['sigma_1_kPa']:g}", fix(l["sigma_u_kPa"], 2),
+                                         fix(l["bulk_density_kg_m3"], 0)] for l in c["finished_levels"]])]
+            continue
+        lab = c["lab"] or {}
+        bd = {p["sigma_1_kPa"]: p for p in lab.get("bulk_density", {}).get("points", [])}
+        bd_mc = lab.get("bulk_density", {}).get("lab_mc_percent")
+        rows = []
+        for l in c["levels"]:
+            p = bd.get(l["sigma_1_kPa"])
+            rows.append([f"{l['sigma_1_kPa']:g}", fix(l["sigma_u_kPa"], 2), fix(l["bulk_density_kg_m3"], 0),
+                         f"{p['lab_kg_m3']:.0f} ± {p['lab_uncertainty_kg_m3']:.0f} ({pct(p['relative_deviation'])})"
+                         if p else "—", fix(l["lateral_ratio"], 3), fix(l["confined_strain"], 3),
+                         fix(l["peak_strain"], 4)])
+        lines.append(md_table(["σ₁ (kPa)", "σᵤ (kPa)", "bulk density (kg/m³)",
+                               f"lab bulk density{f' (MC {bd_mc:g} %)' if bd_mc is not None else ''}", "K at σ₁",
+                               "confined strain", "strain at peak"], rows))
+        ffl = lab.get("flow_function")
+        if ffl:
+            lines += ["", f"Flow function against the lab (MC {ffl['lab_mc_percent']:g} %, simulated σᵤ "
+                          f"interpolated at the lab's σ₁): R² {fmt(ffl['r2_sim_vs_lab'])}, rms residual "
+                          f"{fmt(ffl['rms_residual_kPa'])} kPa, χ²/point {fmt(ffl['chi2_per_point'])}.", ""]
+            lines.append(md_table(["σ₁ (kPa)", "lab σᵤ (kPa)", "sim σᵤ (kPa)", "deviation"],
+                                  [[f"{p['sigma_1_kPa']:g}", f"{p['lab_sigma_u_kPa']:g} ± {p['lab_uncertainty_kPa']:g}",
+                                    fix(p["sim_sigma_u_kPa"], 2) + (" (extrapolated)" if p["extrapolated"] else ""),
+                                    pct(p["relative_deviation"])] for p in ffl["points"]]))
+        k = lab.get("k0")
+        if k:
+            lines += ["", f"K₀: simulated {k['sim_k0']:.3f} at {k['sim_vertical_stress_kPa']:g} kPa, lab "
+                          f"{k['lab_k0']:.3f} ± {k['lab_uncertainty']:.3f} at {k['lab_vertical_stress_kPa']:g} kPa "
+                          f"(MC {k['lab_mc_percent']:g} %)."]
+        fc = c["fidelity_check"]
+        if fc:
+            if not fc["complete"]:
+                lines += ["", f"Fidelity check against `{fc['reference']}`: {fc['note']}."]
+            else:
+                extra = f", K₀ {pct(fc['k0']['deviation'])}" if "k0" in fc else ""
+                lines += ["", f"Fidelity check against `{fc['reference']}`: max |deviation| σᵤ "
+                              f"{100 * fc['max_abs_sigma_u_deviation']:.1f} %, bulk density "
+                              f"{100 * fc['max_abs_bulk_density_deviation']:.1f} %{extra}; cost "
+                              f"{fc['cost']['fraction_of_reference']:.2f} of the reference "
+                              f"({fc['cost']['wall_s']:.1f} s against {fc['cost']['reference_wall_s']:.1f} s)."]
+    if warnings:
+        lines += ["", "Notes: " + " ".join(w + "." for w in warnings)]
+    lines.append("")
+    path = os.path.join(folder, "summary.md")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines))
+    return path
+
+
+def main(argv):
+    if len(argv) != 2 or argv[1] in ("-h", "--help"):
+        print("usage: plot_report.py REPORT.json", file=sys.stderr)
+        return 0 if len(argv) == 2 else 2
+    try:
+        report = read_report(argv[1])
+    except ReportError as e:
+        print(f"plot_report.py: input error: {e}", file=sys.stderr)
+        return 2
+    plt = setup_matplotlib()
+    warnings = []
+    labs = {}
+    for c in report["cases"]:
+        if c["complete"] and c["lab"] and c["lab"]["lab_data"] not in labs:
+            labs[c["lab"]["lab_data"]] = load_lab_file(c["lab"]["lab_data"], report, warnings)
+    for w in warnings:
+        print(f"plot_report.py: note: {w}", file=sys.stderr)
+    style = Style(report, labs)
+    folder = report["folder"]
+    written = []
+    figures = [("flow_function", "flow function"), ("bulk_density", "bulk density"),
+               ("lateral_ratio", "lateral stress ratio K"), ("stress_strain", "stress-strain curves")]
+    plot_flow_function(plt, report, labs, style, folder, written)
+    plot_bulk_density(plt, report, labs, style, folder, written)
+    plot_lateral_ratio(plt, report, labs, style, folder, written)
+    plot_stress_strain(plt, report, style, folder, written)
+    if plot_fidelity(plt, report, style, folder, written):
+        figures.append(("fidelity", "fidelity check"))
+    written.append(write_summary(report, figures, warnings, folder))
+    print(f"figures of {argv[1]} -> {folder}: " + ", ".join(os.path.basename(p) for p in written))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,227 @@
+// The calibration search on the analytic stand-in: identifiability (synthetic data at known
+// parameters are recovered from another start), resume after an interruption (same result, no
+// evaluation computed twice), failed evaluations (recorded with their error, penalised, the
+// search goes on), replicates, and a history cut off in the middle of an evaluation.
+#include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/history.hpp"
+#include "dem/input_error.hpp"
+#include "dem/io/hdf5_file.hpp"
+#include "tests/calib/calib_fixtures.hpp"
+
+#include <doctest/doctest.h>
+
+#include <atomic>
+#include <stdexcept>
+
+using namespace calidem;
+using nlohmann::json;
+
+namespace {
+
+calib::Study study_of(const json& j, const test::TempDir& dir) {
+  const std::string file = dir.write("study.json", j.dump(2));
+  return calib::load_study(file);
+}
+
+double fitted(const json& report, double mc, const char* key) {
+  for (const auto& m : report["moisture"])
+    if (m["mc_percent"].get<double>() == mc) return m["parameters"][key].get<double>();
+  FAIL("no moisture content " << mc);
+  return 0;
+}
+
+/// Fails every evaluation whose surface energy is above a threshold, and counts its calls.
+class FlakyModel : public calib::Model {
+public:
+  explicit FlakyModel(double max_gamma) : max_gamma_(max_gamma) {}
+  calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
+    ++calls;
+    if (in.contact.surface_energy > max_gamma_) throw std::runtime_error("simulated blow-up");
+    return inner_.evaluate(in, seed);
+  }
+  std::string name() const override { return "flaky stand-in"; }
+  mutable std::atomic<long> calls{0};
+
+private:
+  double max_gamma_;
+  calib::StandinModel inner_;
+};
+
+} // namespace
+
+TEST_CASE("identifiability: synthetic stand-in data are recovered within 5 % from another start") {
+  test::TempDir dir;
+  const test::TruePoint truth;
+  const auto study = study_of(test::synthetic_study(test::write_synthetic_data(dir, truth)), dir);
+  const calib::StandinModel model;
+  const auto r = calib::calibrate(study, model, {dir.path("runs"), -1, false});
+  REQUIRE(r.complete);
+  const json& rep = r.report;
+  MESSAGE("evaluations: " << rep["evaluations"] << ", misfit " << rep["misfit"] << ", problems "
+                          << rep["problems"][0]["stages"].dump());
+  CHECK(fitted(rep, 1, "surface_energy_J_m2") == doctest::Approx(truth.gamma_1).epsilon(0.05));
+  CHECK(fitted(rep, 2, "surface_energy_J_m2") == doctest::Approx(truth.gamma_2).epsilon(0.05));
+  CHECK(fitted(rep, 1, "sliding_friction") == doctest::Approx(truth.sliding_friction).epsilon(0.05));
+  CHECK(fitted(rep, 2, "sliding_friction") == fitted(rep, 1, "sliding_friction")); // shared
+  CHECK(fitted(rep, 1, "k1_N_m1_5") == doctest::Approx(truth.k1).epsilon(0.05));
+  // A perfect fit: every term near zero, R^2 of the flow function 1.
+  CHECK(rep["misfit"].get<double>() < 1e-3);
+  CHECK(rep["moisture"][0]["flow_function_r2"].get<double>() > 0.999);
+  CHECK(rep["moisture"][0]["residuals"].size() == 5 + 5 + 1);
+  CHECK(rep["study_file"]["sha256"].get<std::string>().size() == 64);
+  CHECK(rep["data_files"][0]["sha256"].get<std::string>().size() == 64);
+  CHECK(rep["problems"].size() == 1); // joint: friction and k1 are shared
+}
+
+TEST_CASE("per-moisture parameters only: one independent search per moisture content") {
+  test::TempDir dir;
+  const test::TruePoint truth;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
+  j["parameters"] = json::array({j["parameters"][0]}); // keep surface energy only
+  j["fixed"]["sliding_friction"] = truth.sliding_friction;
+  j["fixed"]["k1"] = truth.k1;
+  j["search"]["local"]["algorithm"] = "SBPLX"; // 1-D
+  const auto study = study_of(j, dir);
+  const auto r = calib::calibrate(study, calib::StandinModel{}, {dir.path("runs"), -1, false});
+  REQUIRE(r.complete);
+  CHECK(r.report["problems"].size() == 2);
+  CHECK(fitted(r.report, 1, "surface_energy_J_m2") == doctest::Approx(truth.gamma_1).epsilon(0.01));
+  CHECK(fitted(r.report, 2, "surface_energy_J_m2") == doctest::Approx(truth.gamma_2).epsilon(0.01));
+}
+
+TEST_CASE("resume: an interrupted calibration continues from the history to the same result") {
+  test::TempDir dir;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
+  j["search"]["global"]["algorithm"] = "CRS2"; // random: the replay must reseed NLopt
+  j["search"]["global"]["max_evaluations"] = 120;
+  const auto study = study_of(j, dir);
+  const calib::StandinModel model;
+  const auto whole = calib::calibrate(study, model, {dir.path("whole"), -1, false});
+  REQUIRE(whole.complete);
+  const long n = whole.report["evaluations"].get<long>();
+
+  // The same study in pieces of at most 37 new evaluations (one piece ends inside the global
+  // stage, others inside the local one).
+  long computed = 0, runs = 0;
+  calib::CalibrationResult r;
+  do {
+    r = calib::calibrate(study, model, {dir.path("pieces"), 37, false});
+    computed += r.computed;
+    ++runs;
+    if (!r.complete) CHECK(r.computed == 37);
+  } while (!r.complete && runs < 100);
+  REQUIRE(r.complete);
+  MESSAGE("whole: " << n << " evaluations; in " << runs << " runs of at most 37");
+  CHECK(runs > 2);
+  CHECK(computed == n); // nothing computed twice
+  CHECK(r.replayed == n - r.computed);
+  CHECK(r.report["evaluations"].get<long>() == n);
+  CHECK(r.report["misfit"].get<double>() == whole.report["misfit"].get<double>());
+  CHECK(r.report["moisture"][0]["parameters"] == whole.report["moisture"][0]["parameters"]);
+  CHECK(r.report["moisture"][1]["parameters"] == whole.report["moisture"][1]["parameters"]);
+
+  // A finished calibration rerun computes nothing.
+  const auto again = calib::calibrate(study, model, {dir.path("pieces"), -1, false});
+  CHECK(again.computed == 0);
+  CHECK(again.report["misfit"] == whole.report["misfit"]);
+
+  // A history written by another study is refused, not silently mixed in.
+  json other = j;
+  other["parameters"][0]["start"] = 5;
+  const auto other_study = study_of(other, dir);
+  CHECK_THROWS_AS(calib::calibrate(other_study, model, {dir.path("pieces"), -1, false}), dem::InputError);
+}
+
+TEST_CASE("failed evaluations are recorded with their error and penalised and the calibration goes on") {
+  test::TempDir dir;
+  const test::TruePoint truth;
+  const auto study = study_of(test::synthetic_study(test::write_synthetic_data(dir, truth)), dir);
+  const FlakyModel model(30); // the upper part of the surface-energy box always fails
+  const auto r = calib::calibrate(study, model, {dir.path("runs"), -1, false});
+  REQUIRE(r.complete);
+  const long failed = r.report["problems"][0]["evaluations"]["failed"].get<long>();
+  CHECK(failed > 0);
+  CHECK(r.report["problems"][0]["failures"][0]["error"].get<std::string>().find("simulated blow-up") !=
+        std::string::npos);
+  CHECK(fitted(r.report, 1, "surface_energy_J_m2") == doctest::Approx(truth.gamma_1).epsilon(0.05));
+  // The history holds the failures with the penalty and the message.
+  calib::History h(dir.path("runs/history.h5"), "");
+  const auto recs = h.records("joint");
+  long in_history = 0, expected_calls = 0;
+  for (const auto& e : recs) {
+    // A failure at the first moisture content skips the second.
+    expected_calls += e.ok || e.error.rfind("mc_2", 0) == 0 ? 2 : 1;
+    if (!e.ok) {
+      ++in_history;
+      CHECK(e.misfit == study.failure_penalty);
+      CHECK(e.error.find("simulated blow-up") != std::string::npos);
+    }
+  }
+  CHECK(in_history == failed);
+  CHECK(expected_calls == model.calls.load()); // every evaluation ran once: none repeated
+}
+
+TEST_CASE("replicates with other seeds estimate the noise of the fitted point") {
+  test::TempDir dir;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
+  j["standin"] = {{"noise_relative", 0.02}};
+  j["replicates"] = 4;
+  j["search"]["global"]["max_evaluations"] = 60;
+  j["search"]["local"]["max_evaluations"] = 60;
+  const auto study = study_of(j, dir);
+  const auto r = calib::calibrate(study, calib::StandinModel(0.02), {dir.path("runs"), -1, false});
+  REQUIRE(r.complete);
+  const auto& rep = r.report["moisture"][0]["replicates"];
+  CHECK(rep["seeds"] == json::array({1, 2, 3, 4}));
+  CHECK(rep["misfit_sd"].get<double>() > 0);
+  CHECK(rep["sigma_u_sd_kPa"][0].get<double>() > 0);
+  // Common random numbers: the same point and seed give the same misfit again.
+  const auto again = calib::calibrate(study, calib::StandinModel(0.02), {dir.path("runs2"), -1, false});
+  CHECK(again.report["misfit"] == r.report["misfit"]);
+}
+
+TEST_CASE("history: an evaluation cut off half-written is dropped when the history is reopened") {
+  test::TempDir dir;
+  const std::string path = dir.path("h/history.h5");
+  const calib::ProblemShape shape{2, {3}};
+  calib::EvaluationRecord e;
+  e.x = {0.25, 0.75};
+  e.seed = 7;
+  e.misfit = 1.5;
+  e.terms = {1, 0.5, 0};
+  calib::MoistureRecord m;
+  m.outputs.sigma_u = {1, 2, 3};
+  m.outputs.bulk_density = {4, 5, 6};
+  m.outputs.k0 = 0.4;
+  e.moisture = {m};
+  {
+    calib::History h(path, "{}");
+    h.append("p", shape, e);
+    e.ok = false;
+    e.error = "boom";
+    h.append("p", shape, e);
+  }
+  {
+    // A kill between the rows and the commit: an extra row in some datasets only.
+    auto f = dem::io::Hdf5File::open(path, true);
+    f.dataset("problems/p/misfit").append<double>(std::vector<double>{9.0});
+    f.dataset("problems/p/x").append<double>(std::vector<double>{0.1, 0.2});
+    f.close();
+  }
+  calib::History h(path, "{}");
+  auto recs = h.records("p");
+  REQUIRE(recs.size() == 2);
+  CHECK(recs[0].ok);
+  CHECK(recs[0].x == std::vector<double>{0.25, 0.75});
+  CHECK(recs[0].moisture[0].outputs.sigma_u == std::vector<double>{1, 2, 3});
+  CHECK(*recs[0].moisture[0].outputs.k0 == 0.4);
+  CHECK_FALSE(recs[1].ok);
+  CHECK(recs[1].error == "boom");
+  CHECK(recs[1].moisture[0].outputs.sigma_u.empty());
+  e.ok = true;
+  e.misfit = 2.5;
+  h.append("p", shape, e);
+  recs = calib::History(path, "{}").records("p");
+  REQUIRE(recs.size() == 3);
+  CHECK(recs[2].misfit == 2.5);
+}

@@ -1,0 +1,93 @@
+// The moisture map (linear and saturating fits, refusal to extrapolate), SHA-256 against the
+// FIPS test vectors, and Morris / LHS on analytic functions with known sensitivities.
+#include "calibration/calib/map_fit.hpp"
+#include "calibration/calib/sensitivity.hpp"
+#include "calibration/calib/sha256.hpp"
+#include "dem/input_error.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+using namespace calidem::calib;
+
+TEST_CASE("sha256: FIPS 180-4 test vectors") {
+  CHECK(sha256_hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  CHECK(sha256_hex("abc") == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  CHECK(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq") ==
+        "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  CHECK(sha256_hex(std::string(1000000, 'a')) ==
+        "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST_CASE("map: exact data of either form are fitted exactly with R^2 and range reported") {
+  std::vector<MapPoint> sat, lin;
+  for (const double mc : {1.0, 2.0, 4.0, 6.0}) {
+    sat.push_back({mc, 30 * (1 - std::exp(-mc / 2.5))});
+    lin.push_back({mc, 3 * mc + 5});
+  }
+  const auto s = fit_surface_energy_map(sat);
+  CHECK(s.a == doctest::Approx(30).epsilon(1e-4));
+  CHECK(s.b == doctest::Approx(2.5).epsilon(1e-4));
+  CHECK(s.saturating_r2 == doctest::Approx(1).epsilon(1e-8));
+  CHECK(s.linear_r2 < 1);
+  CHECK(s.mc_min == 1);
+  CHECK(s.mc_max == 6);
+  const auto l = fit_surface_energy_map(lin);
+  CHECK(l.slope == doctest::Approx(3));
+  CHECK(l.intercept == doctest::Approx(5));
+  CHECK(l.linear_r2 == doctest::Approx(1));
+  // Prediction inside the range, refusal outside unless allowed (then flagged).
+  CHECK(predict_surface_energy(s, "saturating", 3, false).surface_energy ==
+        doctest::Approx(30 * (1 - std::exp(-3 / 2.5))).epsilon(1e-4));
+  CHECK(predict_surface_energy(l, "linear", 5, false).surface_energy == doctest::Approx(20));
+  CHECK_THROWS_AS(predict_surface_energy(s, "saturating", 8, false), dem::InputError);
+  const auto p = predict_surface_energy(l, "linear", 8, true);
+  CHECK(p.extrapolated);
+  CHECK(p.surface_energy == doctest::Approx(29));
+  CHECK_THROWS_AS(fit_surface_energy_map({{1, 8}}), dem::InputError);
+  // A map round-trips through its JSON.
+  const auto r = read_map(s.to_json(), "map.json");
+  CHECK(r.a == doctest::Approx(s.a));
+}
+
+TEST_CASE("morris: y = a x1 + b x2^2 + 0 x3 gives mu_star(x1) = a with sigma 0 and mu_star(x3) = 0") {
+  const double a = 3, b = 2;
+  const VectorFunction f = [&](const std::vector<double>& x) {
+    return std::vector<double>{a * x[0] + b * x[1] * x[1] + 0 * x[2]};
+  };
+  const auto m = morris(f, 3, {20, 4, 42});
+  CHECK(m.evaluations == 20 * 4);
+  CHECK(m.mu_star[0][0] == doctest::Approx(a));
+  CHECK(m.sigma[0][0] == doctest::Approx(0).epsilon(1e-12));
+  CHECK(m.mu_star[0][2] == 0);
+  CHECK(m.sigma[0][2] == 0);
+  // x2: the effect of a step delta = 2/3 from x = 0 or 1/3 is b (2 x + delta): between b delta and b (2/3 +
+  // delta).
+  CHECK(m.mu_star[0][1] > b * 2.0 / 3 - 1e-12);
+  CHECK(m.mu_star[0][1] < b * 4.0 / 3 + 1e-12);
+  CHECK(m.sigma[0][1] > 0); // nonlinear
+  // Same seed, same design.
+  const auto m2 = morris(f, 3, {20, 4, 42});
+  CHECK(m2.mu_star == m.mu_star);
+}
+
+TEST_CASE("lhs: stratified samples and Spearman correlations of a monotone function") {
+  const VectorFunction f = [](const std::vector<double>& x) {
+    return std::vector<double>{std::exp(3 * x[0]), -x[1] * x[1] * x[1], 0.0 * x[2] + 1};
+  };
+  const auto r = latin_hypercube(f, 3, {40, 7});
+  REQUIRE(r.x.size() == 40);
+  // One sample in each of the 40 strata of every parameter.
+  for (std::size_t j = 0; j < 3; ++j) {
+    std::vector<int> seen(40, 0);
+    for (const auto& x : r.x) ++seen[static_cast<std::size_t>(x[j] * 40)];
+    for (const int s : seen) CHECK(s == 1);
+  }
+  CHECK(r.spearman[0][0] == doctest::Approx(1));  // monotone increasing in x1
+  CHECK(r.spearman[1][1] == doctest::Approx(-1)); // monotone decreasing in x2
+  CHECK(r.spearman[2][0] == 0);                   // a constant output correlates with nothing
+  CHECK(std::abs(r.spearman[0][2]) < 0.4);        // independent sampling: weak spurious correlation
+  CHECK(spearman({1, 2, 3, 4}, {10, 20, 20, 40}) == doctest::Approx(0.9486833).epsilon(1e-6));
+}

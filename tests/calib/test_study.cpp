@@ -1,0 +1,118 @@
+// Study files: a good one parses (with the moisture contents resolved against the lab data);
+// each kind of mistake fails with dem::InputError naming the field.
+#include "calibration/calib/study.hpp"
+#include "dem/input_error.hpp"
+#include "tests/calib/calib_fixtures.hpp"
+
+#include <doctest/doctest.h>
+
+#include <string>
+
+using namespace calidem;
+using nlohmann::json;
+
+namespace {
+
+json base_study() {
+  return test::synthetic_study(test::source_path("experiments_data/kprs.json"));
+}
+
+// The InputError's where() for a study, or "" if it parsed.
+std::string error_where(const json& j) {
+  try {
+    (void)calib::parse_study(j, "study.json");
+  } catch (const dem::InputError& e) {
+    MESSAGE(std::string(e.what()));
+    return e.where();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST_CASE("a valid study parses: moisture targets, bulk density and K0 sources, free parameters") {
+  const auto s = calib::parse_study(base_study(), "study.json");
+  CHECK(s.name == "synthetic");
+  REQUIRE(s.moisture.size() == 2);
+  CHECK(s.moisture[0].flow_function.size() == 5);
+  CHECK(s.moisture[0].sigma_1.size() == 5);
+  CHECK(*s.moisture[0].bulk_density_mc == 1.33);
+  CHECK(*s.moisture[1].k0_mc == 0.2);
+  CHECK(s.moisture[0].k0_stress == doctest::Approx(53.2e3));
+  CHECK(s.joint()); // friction and k1 are shared
+  CHECK(s.free[0].per_moisture);
+  CHECK_FALSE(s.free[1].per_moisture);
+  CHECK(s.free[2].log);
+  CHECK(s.fixed.k2 == 4e6);
+  // "nearest" picks the closest moisture content that has the measurement.
+  json j = base_study();
+  j["moisture"][0].erase("bulk_density_mc_percent");
+  j["moisture"][1]["k0_mc_percent"] = "nearest";
+  const auto n = calib::parse_study(j, "study.json");
+  CHECK(*n.moisture[0].bulk_density_mc == 1.33);
+  CHECK(*n.moisture[1].k0_mc == 0.2);
+}
+
+TEST_CASE("bad study files fail with InputError naming the field") {
+  json j = base_study();
+  SUBCASE("unknown parameter") {
+    j["parameters"][1]["name"] = "youngs_modulus";
+    CHECK(error_where(j) == "study.json.parameters[1].name");
+  }
+  SUBCASE("bounds reversed") {
+    j["parameters"][0]["lower"] = 30;
+    j["parameters"][0]["upper"] = 10;
+    CHECK(error_where(j) == "study.json.parameters[0].upper");
+  }
+  SUBCASE("missing moisture content in the data") {
+    j["moisture"][1]["mc_percent"] = 3; // KPRS has no flow function at 3 %
+    CHECK(error_where(j) == "study.json.moisture[1].mc_percent");
+  }
+  SUBCASE("bulk density source that does not exist") {
+    j["moisture"][0]["bulk_density_mc_percent"] = 1.5;
+    CHECK(error_where(j) == "study.json.moisture[0].bulk_density_mc_percent");
+  }
+  SUBCASE("wrong units") {
+    j["parameters"][0]["unit"] = "mJ/m^2";
+    CHECK(error_where(j) == "study.json.parameters[0].unit");
+  }
+  SUBCASE("a stress key in the wrong unit is unknown") {
+    j["moisture"][0]["k0_stress_Pa"] = 50000;
+    CHECK(error_where(j) == "study.json.moisture[0].k0_stress_Pa");
+  }
+  SUBCASE("missing unit") {
+    j["parameters"][2].erase("unit");
+    CHECK(error_where(j) == "study.json.parameters[2].unit");
+  }
+  SUBCASE("start outside the bounds") {
+    j["parameters"][1]["start"] = 2.0;
+    CHECK(error_where(j) == "study.json.parameters[1].start");
+  }
+  SUBCASE("log scale needs positive bounds") {
+    j["parameters"][1]["scale"] = "log";
+    j["parameters"][1]["lower"] = 0;
+    CHECK(error_where(j) == "study.json.parameters[1].lower");
+  }
+  SUBCASE("a parameter both free and fixed") {
+    j["fixed"]["k1"] = 1e5;
+    CHECK(error_where(j) == "study.json.fixed.k1");
+  }
+  SUBCASE("k2 and lambda_p both free") {
+    j["parameters"].push_back({{"name", "k2"}, {"unit", "N/m^1.5"}, {"lower", 1e6}, {"upper", 1e7}});
+    j["parameters"].push_back({{"name", "lambda_p"}, {"unit", "1"}, {"lower", 0.5}, {"upper", 0.99}});
+    j["fixed"].erase("k2");
+    CHECK(error_where(j) == "study.json.parameters");
+  }
+  SUBCASE("unknown algorithm") {
+    j["search"]["global"]["algorithm"] = "NELDER_MEAD";
+    CHECK(error_where(j) == "study.json.search.global.algorithm");
+  }
+  SUBCASE("unknown top-level key") {
+    j["budget"] = 3;
+    CHECK(error_where(j) == "study.json.budget");
+  }
+  SUBCASE("missing lab data file") {
+    j["lab_data"] = "/nonexistent/kprs.json";
+    CHECK(error_where(j).find("/nonexistent/kprs.json") != std::string::npos);
+  }
+}

@@ -1,0 +1,37 @@
+// The virtual EPT as a calibration model (calibration/calib/lab_test_model.hpp) at small scale:
+// outputs of the right shape from the run's summary, K0 from the loading path, and a second
+// evaluation of the same spec read back from its folder instead of rerun.
+#include "calibration/calib/lab_test_model.hpp"
+#include "dem/input_error.hpp"
+#include "tests/temp_dir.hpp"
+
+#include <doctest/doctest.h>
+
+#include <chrono>
+
+using namespace calidem;
+
+TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 and a repeat is read back") {
+  test::TempDir tmp;
+  const nlohmann::json overrides = {
+      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
+  const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
+  calib::ModelInput in;
+  in.contact.surface_energy = 8;
+  in.sigma_1 = {15e3, 45e3};
+  in.k0_stress = 30e3;
+  const auto out = model.evaluate(in, 1);
+  REQUIRE(out.sigma_u.size() == 2);
+  REQUIRE(out.bulk_density.size() == 2);
+  CHECK(out.sigma_u[0] > 0);
+  CHECK(out.bulk_density[1] >= out.bulk_density[0]);
+  REQUIRE(out.k0.has_value());
+  CHECK(*out.k0 > 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto again = model.evaluate(in, 1);
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 2.0);
+  CHECK(again.sigma_u == out.sigma_u);
+  // Overrides the calibration owns are refused when the model is made.
+  CHECK_THROWS_AS(calib::LabTestModel("full", {{"particles", {{"count", 10.5}}}}, 1, tmp.path("x"), "s"),
+                  dem::InputError);
+}
