@@ -5,5 +5,6 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF
 cmake --build build
-# Until the virtual lab tests exist (issue 3), the main job is the kernel demonstration.
-./build/calibration/calidem demo
+# The main job: calibrate the surface energy of KPRS at 1 % moisture on a tiny virtual EPT
+# (studies/quickstart.json; a few minutes on two cores; resumable: rerun to continue).
+./build/calibration/calidem calibrate studies/quickstart.json

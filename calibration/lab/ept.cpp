@@ -51,7 +51,17 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
   // commit, and each level file names its own.
   if (fs::exists(path)) {
     const auto theirs = read_json(path);
-    if (theirs.value("test", "") != test || theirs.value("spec", nlohmann::json()) != mine["spec"])
+    // The name is a label and the thread count does not change results: neither makes it
+    // another configuration.
+    const auto identity = [](nlohmann::json s) {
+      if (s.is_object()) {
+        s.erase("name");
+        s.erase("threads");
+      }
+      return s;
+    };
+    if (theirs.value("test", "") != test ||
+        identity(theirs.value("spec", nlohmann::json())) != identity(mine["spec"]))
       throw dem::InputError(dir, "holds a run of another configuration (see its config.json); choose another "
                                  "output folder or delete this one to start afresh");
     return;

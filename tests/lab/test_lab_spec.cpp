@@ -89,6 +89,10 @@ TEST_CASE("an output folder holding another configuration is refused") {
   TestSpec a = full_fidelity();
   output::prepare(tmp.path("run"), a, "ept");
   output::prepare(tmp.path("run"), a, "ept"); // the same: resumes
+  TestSpec renamed = a;
+  renamed.name = "another label";
+  renamed.threads = 2;
+  output::prepare(tmp.path("run"), renamed, "ept"); // a label and the thread count are not the configuration
   TestSpec b = a;
   b.seed = 2;
   CHECK_THROWS_AS(output::prepare(tmp.path("run"), b, "ept"), dem::InputError);
