@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Stages (git add -f) what an unfinished long run needs to continue in another checkout: each run
+# folder's config.json, finished level_K.json, summary.json and its one latest checkpoint; never
+# the HDF5 records. Usage: scripts/carry_runs.sh runs/paper_table2 runs/fidelity ...
+# (see runs/README.md). Commit afterwards with a message that says the runs are unfinished.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+for top in "$@"; do
+  for dir in "$top" "$top"/*/; do
+    dir="${dir%/}"
+    [ -f "$dir/config.json" ] || continue
+    files=("$dir/config.json")
+    for f in "$dir"/level_*.json "$dir"/summary.json "$dir"/checkpoints/*.h5; do
+      [ -f "$f" ] && files+=("$f")
+    done
+    git add -f "${files[@]}"
+    echo "carried $dir: ${#files[@]} files"
+  done
+done
