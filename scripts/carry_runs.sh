@@ -13,6 +13,7 @@ for top in "$@"; do
     for f in "$dir"/level_*.json "$dir"/summary.json "$dir"/checkpoints/*.h5; do
       [ -f "$f" ] && files+=("$f")
     done
+    git add -A -- "$dir"        # records the deletion of an older, carried checkpoint
     git add -f "${files[@]}"
     echo "carried $dir: ${#files[@]} files"
   done
