@@ -15,6 +15,12 @@ Reads REPORT.json (written by `calidem report`) and the full run summaries besid
     fidelity.png/.svg        only when a case has a fidelity check: reduced run against reference
     summary.md               the key numbers in tables, with links to the figures
 
+Other reports, told apart by their "format": a calibration report (calidem calibrate) gives
+calibration_history, parameter_traces (both from the HDF5 history it names; needs h5py),
+fit_flow_function, moisture_map (from map.json beside it) and summary.md; a surface-energy map
+(calidem map) gives moisture_map and map_summary.md; a sensitivity report (calidem sensitivity) gives
+sensitivity_morris, sensitivity_lhs and summary.md.
+
 Unfinished cases are marked "not finished" everywhere and never drawn as results. A malformed
 report is refused with exit status 2 and a message naming the file and the field; a missing
 plotting dependency gives exit status 1.
@@ -818,11 +824,690 @@ def write_summary(report, figures, warnings, folder):
     return path
 
 
+# ---------------------------------------------------------------------------------------------
+# Calibration, moisture-map and sensitivity reports (calidem calibrate / map / sensitivity)
+# ---------------------------------------------------------------------------------------------
+
+CALIBRATION_FORMAT = "calidem-calibration-report"
+MAP_FORMAT = "calidem-surface-energy-map"
+SENSITIVITY_FORMAT = "calidem-sensitivity-report"
+HISTORY_FORMAT = "calidem-calibration-history"
+
+# Report keys of the fitted parameters, with their axis labels (SI units, as in the report).
+FITTED_PARAMETERS = [("surface_energy_J_m2", "surface energy γ (J/m²)"), ("k1_N_m1_5", "k₁ (N/m^1.5)"),
+                     ("k2_N_m1_5", "k₂ (N/m^1.5)"), ("lambda_p", "λ_p (1)"),
+                     ("sliding_friction", "μ_s (1)"), ("rolling_friction", "μ_r (1)"), ("f0_N", "f₀ (N)")]
+PARAMETER_LABELS = {"surface_energy": "surface energy γ", "k1": "k₁", "k2": "k₂", "lambda_p": "λ_p",
+                    "sliding_friction": "sliding friction μ_s", "rolling_friction": "rolling friction μ_r",
+                    "f0": "f₀"}
+PARAMETER_UNITS = {"surface_energy": "J/m²", "k1": "N/m^1.5", "k2": "N/m^1.5", "lambda_p": "1",
+                   "sliding_friction": "1", "rolling_friction": "1", "f0": "N"}
+STAGES = {0: ("global", "#1f77b4", "o"), 1: ("local", "#ff7f0e", "s"), 2: ("replicate", "#2ca02c", "^")}
+FAILED = "#d62728"
+TERMS = ("flow_function", "bulk_density", "k0")
+
+
+def read_terms(r, obj, key, where):
+    t = r.get(obj, key, where, "dict")
+    w = f"{where}.{key}" if where else key
+    return {k: r.get(t, k, w, "number") for k in TERMS + ("total",)}
+
+
+RESIDUAL_FIELDS = {"flow_function": ("sigma_1_kPa", "_kPa"), "bulk_density": ("sigma_1_kPa", "_kg_m3"),
+                   "k0": ("vertical_stress_kPa", "")}
+
+
+def read_calibration(r):
+    rep = r.root
+    out = {"kind": "calibration", "study": r.get(rep, "study", "", "str"),
+           "model": r.get(rep, "model", "", "str", optional=True) or "",
+           "misfit": r.get(rep, "misfit", "", "number"), "misfit_terms": read_terms(r, rep, "misfit_terms", ""),
+           "evaluations": r.get(rep, "evaluations", "", "int"),
+           "evaluation_wall_s": r.get(rep, "evaluation_wall_s", "", "number", optional=True),
+           "history": r.get(rep, "history", "", "str"),
+           "command": r.get(rep, "command", "", "str", optional=True) or "",
+           "provenance": r.get(rep, "provenance", "", "dict", optional=True) or {},
+           "problems": [], "moisture": [], "bounds": {}}
+    src = r.get(rep, "study_source", "", "dict", optional=True) or {}
+    for p in src.get("parameters", []) if isinstance(src.get("parameters"), list) else []:
+        if isinstance(p, dict) and isinstance(p.get("name"), str):
+            try:
+                out["bounds"][p["name"]] = (float(p["lower"]), float(p["upper"]), p.get("scale", "linear") == "log")
+            except (KeyError, TypeError, ValueError):
+                pass
+    problems = r.get(rep, "problems", "", "list")
+    if not problems:
+        r.fail("problems", "the report has no problems")
+    for i, p in enumerate(problems):
+        w = f"problems[{i}]"
+        ev = r.get(p, "evaluations", w, "dict")
+        pr = {"name": r.get(p, "name", w, "str"), "fitted": r.get(p, "fitted", w, "bool"),
+              "mcs": r.get(p, "moisture_mc_percent", w, "numbers"),
+              "total": r.get(ev, "total", f"{w}.evaluations", "int"),
+              "failed": r.get(ev, "failed", f"{w}.evaluations", "int"),
+              "stages": [], "free": [], "failures": []}
+        for j, s in enumerate(r.get(p, "stages", w, "list")):
+            ws = f"{w}.stages[{j}]"
+            pr["stages"].append({k: r.get(s, k, ws, "str") for k in ("stage", "algorithm", "result")})
+            pr["stages"][-1]["evaluations"] = r.get(s, "evaluations", ws, "int")
+        for j, f in enumerate(r.get(p, "failures", w, "list", optional=True) or []):
+            wf = f"{w}.failures[{j}]"
+            pr["failures"].append({"evaluation": r.get(f, "evaluation", wf, "int"),
+                                   "error": r.get(f, "error", wf, "str")})
+        if pr["fitted"]:
+            pr["best"] = r.get(p, "best_evaluation", w, "int")
+            pr["misfit"] = r.get(p, "misfit", w, "number")
+            for j, f in enumerate(r.get(p, "free_parameters", w, "list")):
+                wf = f"{w}.free_parameters[{j}]"
+                pr["free"].append({"parameter": r.get(f, "parameter", wf, "str"), "unit": r.get(f, "unit", wf, "str"),
+                                   "value": r.get(f, "value", wf, "number"),
+                                   "unit_box": r.get(f, "unit_box", wf, "number"),
+                                   "at_bound": r.get(f, "at_bound", wf, "bool"),
+                                   "mc_percent": r.get(f, "mc_percent", wf, "number", optional=True)})
+        out["problems"].append(pr)
+    for i, m in enumerate(r.get(rep, "moisture", "", "list")):
+        w = f"moisture[{i}]"
+        par = r.get(m, "parameters", w, "dict")
+        mo = {"mc_percent": r.get(m, "mc_percent", w, "number"), "problem": r.get(m, "problem", w, "str"),
+              "parameters": {k: r.get(par, k, f"{w}.parameters", "number") for k, _ in FITTED_PARAMETERS},
+              "misfit": r.get(m, "misfit", w, "number"), "misfit_terms": read_terms(r, m, "misfit_terms", w),
+              "r2": r.get(m, "flow_function_r2", w, "number"),
+              "bulk_density_from": r.get(m, "bulk_density_from_mc_percent", w, "number", optional=True),
+              "k0_from": r.get(m, "k0_from_mc_percent", w, "number", optional=True),
+              "residuals": {k: [] for k in TERMS}, "replicates": None}
+        for j, p in enumerate(r.get(m, "residuals", w, "list")):
+            wp = f"{w}.residuals[{j}]"
+            kind = r.get(p, "kind", wp, "str")
+            if kind not in RESIDUAL_FIELDS:
+                r.fail(f"{wp}.kind", f"unknown kind {json.dumps(kind)}")
+            stress, unit = RESIDUAL_FIELDS[kind]
+            mo["residuals"][kind].append({
+                "stress": r.get(p, stress, wp, "number"), "lab": r.get(p, "lab" + unit, wp, "number"),
+                "model": r.get(p, "model" + unit, wp, "number"),
+                "u": r.get(p, "uncertainty" + unit, wp, "number"),
+                "normalised": r.get(p, "normalised_residual", wp, "number")})
+        rp = r.get(m, "replicates", w, "dict", optional=True)
+        if rp is not None:
+            wr = f"{w}.replicates"
+            mo["replicates"] = {"seeds": r.get(rp, "seeds", wr, "list"),
+                                "misfit_mean": r.get(rp, "misfit_mean", wr, "number"),
+                                "misfit_sd": r.get(rp, "misfit_sd", wr, "number"),
+                                "sigma_u_sd_kPa": r.get(rp, "sigma_u_sd_kPa", wr, "numbers")}
+        out["moisture"].append(mo)
+    if not out["moisture"]:
+        r.fail("moisture", "the report has no moisture contents")
+    return out
+
+
+def read_map(r):
+    m = r.root
+    pts = []
+    for i, p in enumerate(r.get(m, "points", "", "list")):
+        w = f"points[{i}]"
+        pts.append((r.get(p, "mc_percent", w, "number"), r.get(p, "surface_energy_J_m2", w, "number")))
+    if len(pts) < 2:
+        r.fail("points", "needs two or more moisture contents")
+    rng = r.get(m, "supported_mc_percent", "", "numbers")
+    if len(rng) != 2:
+        r.fail("supported_mc_percent", "expected [min, max]")
+    lin, sat = r.get(m, "linear", "", "dict"), r.get(m, "saturating", "", "dict")
+    return {"kind": "map", "points": pts, "range": rng, "report": r.get(m, "report", "", "str", optional=True),
+            "linear": {k: r.get(lin, k, "linear", "number") for k in ("slope_J_m2_per_percent", "intercept_J_m2", "r2")},
+            "saturating": {**{k: r.get(sat, k, "saturating", "number") for k in ("a_J_m2", "b_percent", "r2")},
+                           "at_bound": r.get(sat, "b_at_search_bound", "saturating", "bool")}}
+
+
+def read_sensitivity(r):
+    s = r.root
+    out = {"kind": "sensitivity", "study": r.get(s, "study", "", "str"),
+           "model": r.get(s, "model", "", "str", optional=True) or "",
+           "command": r.get(s, "command", "", "str", optional=True) or "",
+           "provenance": r.get(s, "provenance", "", "dict", optional=True) or {},
+           "outputs": [], "parameters": []}
+    for i, o in enumerate(r.get(s, "outputs", "", "list")):
+        out["outputs"].append(r.get({"o": o}, "o", f"outputs[{i}]", "str"))
+    for i, p in enumerate(r.get(s, "parameters", "", "list")):
+        w = f"parameters[{i}]"
+        out["parameters"].append({"name": r.get(p, "name", w, "str"), "lower": r.get(p, "lower", w, "number"),
+                                  "upper": r.get(p, "upper", w, "number"), "scale": r.get(p, "scale", w, "str")})
+    if not out["outputs"] or not out["parameters"]:
+        r.fail("outputs" if not out["outputs"] else "parameters", "empty")
+    names = [p["name"] for p in out["parameters"]]
+    mo = r.get(s, "morris", "", "dict", optional=True)
+    if mo is not None:
+        eff = r.get(mo, "effects", "morris", "dict")
+        out["morris"] = {"trajectories": r.get(mo, "trajectories", "morris", "int"),
+                         "levels": r.get(mo, "levels", "morris", "int"),
+                         "evaluations": r.get(mo, "evaluations", "morris", "int"), "effects": {}}
+        for o in out["outputs"]:
+            per = r.get(eff, o, "morris.effects", "dict")
+            out["morris"]["effects"][o] = {
+                p: {k: r.get(r.get(per, p, f"morris.effects.{o}", "dict"), k, f"morris.effects.{o}.{p}", "number")
+                    for k in ("mu", "mu_star", "sigma")} for p in names}
+    lh = r.get(s, "lhs", "", "dict", optional=True)
+    if lh is not None:
+        sp = r.get(lh, "spearman", "lhs", "dict")
+        out["lhs"] = {"samples": r.get(lh, "samples", "lhs", "int"),
+                      "spearman": {o: {p: r.get(r.get(sp, o, "lhs.spearman", "dict"), p, f"lhs.spearman.{o}", "number")
+                                       for p in names} for o in out["outputs"]}}
+    if mo is None and lh is None:
+        r.fail("morris", "missing (and no lhs): nothing to draw")
+    return out
+
+
+def find_beside(name, folder, warnings_name=None):
+    """A file a report names: as given, relative to the current folder, the report's folder, the
+    folder two up from it (reports/<study>/ -> the working folder it was written from), the source
+    tree, then its base name beside the report."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    cands = [name] if os.path.isabs(name) else [os.path.join(b, name) for b in
+                                                 (os.getcwd(), folder, os.path.join(folder, "..", ".."),
+                                                  os.path.join(here, ".."))]
+    cands.append(os.path.join(folder, os.path.basename(name)))
+    for c in cands:
+        if os.path.isfile(c):
+            return os.path.normpath(c)
+    return None
+
+
+def from_unit(bounds, u):
+    lo, hi, log = bounds
+    u = min(max(u, 0.0), 1.0)
+    return math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))) if log else lo + u * (hi - lo)
+
+
+def read_history(cal, folder, notes):
+    """Per problem of the report, the committed rows of its history: x, stage, status, misfit.
+    Returns None (with a note) when the file or h5py is missing; a file that is not a calibration
+    history is an input error."""
+    path = find_beside(cal["history"], folder)
+    if path is None:
+        notes.append(f"the history file `{cal['history']}` was not found (looked as given, relative to the "
+                     "current folder, the report and the source tree, and beside the report), so the "
+                     "calibration history and parameter traces are not drawn")
+        return None
+    try:
+        import h5py
+        import numpy as np
+    except ImportError:
+        notes.append(f"h5py is missing (apt-get install python3-h5py), so the history `{path}` was not read "
+                     "and the calibration history and parameter traces are not drawn")
+        return None
+    out = {"path": path, "problems": {}}
+    try:
+        try:
+            f = h5py.File(path, "r", locking=False)
+        except TypeError:
+            f = h5py.File(path, "r")
+        with f:
+            fmt = f.attrs.get("format")
+            fmt = fmt.decode() if isinstance(fmt, bytes) else fmt
+            if fmt != HISTORY_FORMAT:
+                raise ReportError(f"{path}: format: expected \"{HISTORY_FORMAT}\", got {json.dumps(str(fmt))}")
+            for p in cal["problems"]:
+                key = f"problems/{p['name']}"
+                if key not in f:
+                    notes.append(f"the history `{path}` has no problem `{p['name']}`")
+                    continue
+                g = f[key]
+                n = int(g.attrs.get("committed", 0))
+                rows = {k: np.asarray(g[k][:n]) for k in ("x", "stage", "status", "misfit")}
+                for k, v in rows.items():
+                    if len(v) != n:
+                        raise ReportError(f"{path}: {key}/{k}: has {len(v)} rows, committed is {n}")
+                out["problems"][p["name"]] = rows
+    except ReportError:
+        raise
+    except (OSError, KeyError, ValueError) as e:
+        raise ReportError(f"{path}: not a readable calibration history ({e}); move it away or rerun the calibration")
+    return out
+
+
+def problem_title(p):
+    mcs = ", ".join(f"{m:g}" for m in p["mcs"])
+    return f"problem {p['name']} (MC {mcs} %)"
+
+
+def stage_handles(plt, with_failed, stages=None):
+    from matplotlib.lines import Line2D
+    hs = [Line2D([], [], ls="none", marker=m, color=c, ms=5, label=f"{n} stage") for code, (n, c, m) in STAGES.items()
+          if stages is None or code in stages]
+    hs.append(Line2D([], [], color="black", lw=1.2, drawstyle="steps-post", label="best so far"))
+    hs.append(Line2D([], [], ls="none", marker="*", color="black", ms=11, label="fitted (best) evaluation"))
+    if with_failed:
+        hs.append(Line2D([], [], ls="none", marker="x", color=FAILED, ms=7, mew=1.6,
+                         label="failed evaluation (penalty)"))
+    return hs
+
+
+def scatter_stages(ax, idx, y, rows):
+    for code, (name, colour, marker) in STAGES.items():
+        sel = (rows["stage"] == code) & (rows["status"] == 0)
+        if sel.any():
+            ax.plot(idx[sel], y[sel], ls="none", marker=marker, ms=3.5, color=colour, alpha=0.75)
+    bad = rows["status"] != 0
+    if bad.any():
+        ax.plot(idx[bad], y[bad], ls="none", marker="x", ms=6, mew=1.4, color=FAILED)
+
+
+def plot_calibration_history(plt, cal, hist, folder, written):
+    import numpy as np
+    probs = [p for p in cal["problems"] if p["name"] in hist["problems"]]
+    fig, axes = plt.subplots(len(probs), 1, figsize=(9.5, 1.0 + 2.6 * len(probs)), squeeze=False)
+    any_failed = False
+    for ax, p in zip(axes[:, 0], probs):
+        rows = hist["problems"][p["name"]]
+        y = rows["misfit"].astype(float)
+        idx = np.arange(len(y))
+        scatter_stages(ax, idx, y, rows)
+        any_failed |= bool((rows["status"] != 0).any())
+        ok = np.where((rows["status"] == 0) & (rows["stage"] != 2), y, np.inf)  # replicates: other seeds
+        best = np.minimum.accumulate(ok) if len(ok) else ok
+        fin = np.isfinite(best)
+        ax.plot(idx[fin], best[fin], color="black", lw=1.2, drawstyle="steps-post")
+        if p["fitted"] and p["best"] < len(y):
+            ax.plot([p["best"]], [y[p["best"]]], marker="*", ms=12, color="black", ls="none")
+        # Stage boundaries from the report's per-stage counts.
+        start = 0
+        for s in p["stages"]:
+            start += s["evaluations"]
+            if 0 < start < len(y):
+                ax.axvline(start - 0.5, color="#777777", lw=0.8, ls=":")
+        ax.set_yscale("log")
+        ax.set_xlim(-0.5, max(len(y), 1) - 0.5)
+        ax.set_ylabel("misfit (χ², dimensionless)")
+        stages = ", then ".join(f"{s['stage']} {s['algorithm']} ({s['evaluations']})" for s in p["stages"])
+        ax.set_title(f"{problem_title(p)}: {len(y)} evaluations; {stages}", loc="left", fontsize=9.5)
+    axes[-1, 0].set_xlabel("evaluation (in the order computed; dotted lines: stage boundaries)")
+    present = {int(v) for p in probs for v in hist["problems"][p["name"]]["stage"]}
+    axes[0, 0].legend(handles=stage_handles(plt, any_failed, present), loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                      borderaxespad=0.0, frameon=False)
+    fig.suptitle(f"Calibration {cal['study']}: misfit against evaluation")
+    save(plt, fig, folder, "calibration_history", written)
+
+
+def plot_parameter_traces(plt, cal, hist, folder, written):
+    import numpy as np
+    panels = []
+    for p in cal["problems"]:
+        if p["name"] not in hist["problems"] or not p["free"]:
+            continue
+        for j, f in enumerate(p["free"]):
+            panels.append((p, j, f))
+    if not panels:
+        return False
+    ncol = min(3, len(panels))
+    nrow = math.ceil(len(panels) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(max(4.2 * ncol, 5.0) + 2.2, 1.2 + 2.7 * nrow), squeeze=False)
+    any_failed = False
+    for k, (p, j, f) in enumerate(panels):
+        ax = axes[k // ncol, k % ncol]
+        rows = hist["problems"][p["name"]]
+        x = rows["x"]
+        if x.ndim != 2 or x.shape[1] <= j:
+            empty_note(ax, "history has no such coordinate")
+            continue
+        b = cal["bounds"].get(f["parameter"])
+        u = x[:, j].astype(float)
+        y = np.array([from_unit(b, v) for v in u]) if b else u
+        idx = np.arange(len(u))
+        scatter_stages(ax, idx, y, rows)
+        any_failed |= bool((rows["status"] != 0).any())
+        if p["best"] < len(y):
+            ax.plot([p["best"]], [y[p["best"]]], marker="*", ms=12, color="black", ls="none")
+        if b:
+            for v in b[:2]:
+                ax.axhline(v, color="#777777", lw=0.8, ls="--")
+            if b[2]:
+                ax.set_yscale("log")
+        name = PARAMETER_LABELS.get(f["parameter"], f["parameter"])
+        unit = PARAMETER_UNITS.get(f["parameter"], f["unit"])
+        where = f"MC {f['mc_percent']:g} %" if f["mc_percent"] is not None else "shared"
+        ax.set_ylabel(f"{name} ({unit})" if b else f"{name} (unit box)")
+        ax.set_title(f"{p['name']}: {name}, {where}\nfitted {f['value']:.4g}{' (AT A BOUND)' if f['at_bound'] else ''}",
+                     fontsize=9)
+        ax.set_xlabel("evaluation")
+    for k in range(len(panels), nrow * ncol):
+        axes[k // ncol, k % ncol].set_visible(False)
+    present = {int(v) for p, _, _ in panels for v in hist["problems"][p["name"]]["stage"]}
+    hs = [h for h in stage_handles(plt, any_failed, present) if h.get_label() != "best so far"]
+    from matplotlib.lines import Line2D
+    hs.append(Line2D([], [], color="#777777", lw=0.8, ls="--", label="search bounds"))
+    axes[0, min(ncol, len(panels)) - 1].legend(handles=hs, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                                                borderaxespad=0.0, frameon=False)
+    fig.suptitle(f"Calibration {cal['study']}: parameter traces (SI units)")
+    save(plt, fig, folder, "parameter_traces", written)
+    return True
+
+
+def plot_fit_flow_function(plt, cal, folder, written):
+    mos = [m for m in cal["moisture"] if m["residuals"]["flow_function"]]
+    if not mos:
+        return False
+    ncol = min(4, len(mos))
+    nrow = math.ceil(len(mos) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 1.3 + 3.2 * nrow), squeeze=False)
+    for k, m in enumerate(mos):
+        ax = axes[k // ncol, k % ncol]
+        colour = PALETTE[k % len(PALETTE)]
+        pts = sorted(m["residuals"]["flow_function"], key=lambda q: q["stress"])
+        s1 = [q["stress"] for q in pts]
+        ax.errorbar(s1, [q["lab"] for q in pts], yerr=[q["u"] for q in pts], ls="--", lw=1, marker="o",
+                    mfc="white", color=colour, label="lab ±1 u")
+        ax.plot(s1, [q["model"] for q in pts], ls="-", marker="o", color=colour, label="fitted model")
+        ax.set_xlim(0, 1.08 * max(s1))
+        ax.set_ylim(0, None)
+        ax.set_title(f"MC {fmt_mc(m['mc_percent'])}: γ {m['parameters']['surface_energy_J_m2']:.3g} J/m²\n"
+                     f"R² {fmt(m['r2'])}, flow-function misfit {fmt(m['misfit_terms']['flow_function'])}", fontsize=9)
+        ax.set_xlabel(f"{S1} (kPa)")
+        if k % ncol == 0:
+            ax.set_ylabel(f"{SU} (kPa)")
+        ax.legend(loc="upper left", frameon=False)
+    for k in range(len(mos), nrow * ncol):
+        axes[k // ncol, k % ncol].set_visible(False)
+    fig.suptitle(f"Calibration {cal['study']}: flow function, fitted model against lab (open: lab)")
+    save(plt, fig, folder, "fit_flow_function", written)
+    return True
+
+
+def plot_moisture_map(plt, mp, folder, written, title=""):
+    import numpy as np
+    lo, hi = mp["range"]
+    xs = [p[0] for p in mp["points"]]
+    x_end = 1.3 * max(max(xs), hi)
+    fig, ax = plt.subplots(figsize=(11, 4.8))
+    ax.axvspan(lo, hi, color="#2ca02c", alpha=0.08, label=f"supported (calibrated) range {lo:g}–{hi:g} %")
+    lin, sat = mp["linear"], mp["saturating"]
+    for xa, xb, style, inside in ((0, lo, ":", False), (lo, hi, "-", True), (hi, x_end, ":", False)):
+        if xb <= xa:
+            continue
+        x = np.linspace(xa, xb, 100)
+        ax.plot(x, lin["slope_J_m2_per_percent"] * x + lin["intercept_J_m2"], ls=style, color="#1f77b4",
+                label=(f"linear γ = {lin['slope_J_m2_per_percent']:.3g} MC + {lin['intercept_J_m2']:.3g} "
+                       f"(R² {lin['r2']:.3f})") if inside else None)
+        ax.plot(x, sat["a_J_m2"] * (1 - np.exp(-x / sat["b_percent"])), ls=style, color="#d62728",
+                label=(f"saturating γ = {sat['a_J_m2']:.3g} (1 − exp(−MC / {sat['b_percent']:.3g})) "
+                       f"(R² {sat['r2']:.3f}{', b AT ITS SEARCH BOUND' if sat['at_bound'] else ''})")
+                if inside else None)
+    ax.plot(xs, [p[1] for p in mp["points"]], ls="none", marker="o", ms=7, color="black",
+            label="calibrated surface energy per MC")
+    ax.plot([], [], ls=":", color="#555555", label="outside the supported range (extrapolation)")
+    ax.set_xlim(0, x_end)
+    ax.set_ylim(0, None)
+    ax.set_xlabel("moisture content MC (%)")
+    ax.set_ylabel("surface energy γ (J/m²)")
+    fig.suptitle(title or "Surface energy against moisture content")
+    legend_outside(ax)
+    save(plt, fig, folder, "moisture_map", written)
+
+
+def output_label(o):
+    base, _, at = o.partition("@")
+    names = {"sigma_u_kPa": (SU, "kPa"), "bulk_density_kg_m3": ("bulk density", "kg/m³"), "k0": (K0, "1")}
+    n, u = names.get(base, (base, ""))
+    return f"{n} at {at.replace('kPa', ' kPa')}" if at else n, u
+
+
+def plot_sensitivity_morris(plt, sens, folder, written):
+    import numpy as np
+    outs = sens["outputs"]
+    names = [p["name"] for p in sens["parameters"]]
+    ncol = min(3, len(outs))
+    nrow = math.ceil(len(outs) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.3 * ncol, 1.0 + 0.42 * len(names) * nrow + 1.1 * nrow),
+                             squeeze=False)
+    yy = np.arange(len(names))
+    for k, o in enumerate(outs):
+        ax = axes[k // ncol, k % ncol]
+        e = sens["morris"]["effects"][o]
+        ax.barh(yy - 0.19, [e[p]["mu_star"] for p in names], height=0.38, color="#1f77b4", label="μ* (mean |effect|)")
+        ax.barh(yy + 0.19, [e[p]["sigma"] for p in names], height=0.38, color="#ff7f0e", alpha=0.85,
+                label="σ (spread: interaction / non-linearity)")
+        ax.set_yticks(yy, [PARAMETER_LABELS.get(p, p) for p in names] if k % ncol == 0 else [""] * len(names))
+        ax.invert_yaxis()
+        lab, unit = output_label(o)
+        ax.set_title(lab, fontsize=9.5)
+        ax.set_xlabel(f"effect per bound range ({unit})")
+        ax.set_xlim(0, None)
+    for k in range(len(outs), nrow * ncol):
+        axes[k // ncol, k % ncol].set_visible(False)
+    axes[0, ncol - 1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
+    m = sens["morris"]
+    fig.suptitle(f"Sensitivity {sens['study']}: Morris elementary effects ({m['trajectories']} trajectories, "
+                 f"{m['levels']} levels, {m['evaluations']} evaluations)")
+    save(plt, fig, folder, "sensitivity_morris", written)
+
+
+def plot_sensitivity_lhs(plt, sens, folder, written):
+    import numpy as np
+    outs = sens["outputs"]
+    names = [p["name"] for p in sens["parameters"]]
+    z = np.array([[sens["lhs"]["spearman"][o][p] for p in names] for o in outs], dtype=float)
+    fig, ax = plt.subplots(figsize=(1.6 + 1.25 * len(names), 1.5 + 0.45 * len(outs)))
+    im = ax.imshow(z, cmap="RdBu_r", vmin=-1, vmax=1, aspect="auto")
+    ax.grid(False)
+    for i in range(len(outs)):
+        for j in range(len(names)):
+            v = z[i, j]
+            ax.text(j, i, "—" if not math.isfinite(v) else f"{v:+.2f}", ha="center", va="center", fontsize=8.5,
+                    color="white" if math.isfinite(v) and abs(v) > 0.6 else "black")
+    ax.set_xticks(range(len(names)), [PARAMETER_LABELS.get(p, p).replace(" ", "\n", 1) for p in names], fontsize=8.5)
+    ax.set_yticks(range(len(outs)), [output_label(o)[0] for o in outs], fontsize=8.5)
+    fig.colorbar(im, ax=ax, label="Spearman rank correlation (1)")
+    ax.set_title(f"Sensitivity {sens['study']}: rank correlations, Latin hypercube of {sens['lhs']['samples']} samples",
+                 fontsize=10)
+    save(plt, fig, folder, "sensitivity_lhs", written)
+
+
+def md_provenance(d):
+    prov = d.get("provenance", {})
+    bits = [f"{k} {prov[k]}" for k in ("calidem_version", "git_commit", "hostname", "time_utc") if k in prov]
+    out = []
+    if d.get("command"):
+        out.append(f"Command: `{d['command']}`.")
+    if bits:
+        out.append("Provenance: " + ", ".join(bits) + ".")
+    return out
+
+
+def md_figures(figs):
+    return "Figures: " + ", ".join(f"[{t}]({s}.png) ([SVG]({s}.svg))" for s, t in figs) + "." if figs else \
+        "Figures: none."
+
+
+def md_map_section(mp, source):
+    lin, sat = mp["linear"], mp["saturating"]
+    lines = [f"Surface energy map (`{source}`), supported on MC {mp['range'][0]:g}–{mp['range'][1]:g} % "
+             "(outside it `calidem predict` refuses unless --extrapolate 1):", ""]
+    lines.append(md_table(["form", "coefficients", "R²"], [
+        ["linear γ = slope MC + intercept", f"slope {lin['slope_J_m2_per_percent']:.4g} J/m² per %, intercept "
+                                            f"{lin['intercept_J_m2']:.4g} J/m²", f"{lin['r2']:.4f}"],
+        ["saturating γ = a (1 − exp(−MC / b))", f"a {sat['a_J_m2']:.4g} J/m², b {sat['b_percent']:.4g} %"
+         + (" (**b at its search bound**: the data do not saturate)" if sat["at_bound"] else ""), f"{sat['r2']:.4f}"]]))
+    lines += ["", md_table(["MC (%)", "surface energy (J/m²)"], [[f"{x:g}", f"{y:.4g}"] for x, y in mp["points"]])]
+    return lines
+
+
+def write_calibration_summary(cal, hist, mp, figs, notes, folder):
+    lines = [f"# Calibration {cal['study']}: summary", ""]
+    lines.append(f"Model: {cal['model']}. Total misfit **{fmt(cal['misfit'], 5)}** (flow function "
+                 f"{fmt(cal['misfit_terms']['flow_function'], 4)}, bulk density {fmt(cal['misfit_terms']['bulk_density'], 4)}, "
+                 f"K₀ {fmt(cal['misfit_terms']['k0'], 4)}) from {cal['evaluations']} evaluations"
+                 + (f" ({cal['evaluation_wall_s']:.1f} s of model time)" if cal["evaluation_wall_s"] is not None
+                    and math.isfinite(cal["evaluation_wall_s"]) else "") + ".")
+    lines += ["", md_figures(figs), "", "## Fitted parameters and misfit per moisture content", ""]
+    rows = []
+    for m in cal["moisture"]:
+        p, t = m["parameters"], m["misfit_terms"]
+        rep = m["replicates"]
+        reps = f"{rep['misfit_mean']:.4g} ± {rep['misfit_sd']:.2g} ({len(rep['seeds'])} seeds)" \
+            if rep and len(rep["seeds"]) > 1 else "—"
+        rows.append([f"{m['mc_percent']:g}", f"`{m['problem']}`", f"{p['surface_energy_J_m2']:.4g}",
+                     f"{p['k1_N_m1_5']:.4g}", f"{p['k2_N_m1_5']:.4g}", f"{p['lambda_p']:.4g}",
+                     f"{p['sliding_friction']:.4g}", f"{p['rolling_friction']:.4g}", f"{p['f0_N']:.3g}",
+                     f"**{m['misfit']:.4g}**", f"{t['flow_function']:.4g} / {t['bulk_density']:.4g} / {t['k0']:.4g}",
+                     fmt(m["r2"]), reps])
+    lines.append(md_table(["MC (%)", "problem", "γ (J/m²)", "k₁ (N/m^1.5)", "k₂ (N/m^1.5)", "λ_p", "μ_s", "μ_r",
+                           "f₀ (N)", "misfit", "flow fn / bulk density / K₀", "flow-fn R²",
+                           "replicates: problem misfit mean ± sd"], rows))
+    lines += ["", "Misfit: Σ weight ((model − lab) / u)² over the data points (dimensionless); a problem "
+                  "shared by several moisture contents has one misfit, their sum."]
+    lines += ["", "## Search", ""]
+    rows = []
+    for p in cal["problems"]:
+        free = "; ".join(f"{PARAMETER_LABELS.get(f['parameter'], f['parameter'])}"
+                         f"{' (MC ' + format(f['mc_percent'], 'g') + ' %)' if f['mc_percent'] is not None else ''} "
+                         f"{f['value']:.4g} {PARAMETER_UNITS.get(f['parameter'], f['unit'])}"
+                         f"{' **at a bound**' if f['at_bound'] else ''}" for f in p["free"]) or "—"
+        stages = "; ".join(f"{s['stage']} {s['algorithm']}: {s['evaluations']}, {s['result']}" for s in p["stages"])
+        rows.append([f"`{p['name']}`", ", ".join(f"{x:g}" for x in p["mcs"]),
+                     "fitted" if p["fitted"] else "**not fitted** (no evaluation succeeded)",
+                     fmt(p.get("misfit"), 5), f"{p['total']} ({p['failed']} failed)", stages, free])
+    lines.append(md_table(["problem", "MC (%)", "status", "misfit", "evaluations", "stages (NLopt result)",
+                           "free parameters (fitted, SI)"], rows))
+    fails = [(p["name"], f) for p in cal["problems"] for f in p["failures"]]
+    if fails:
+        lines += ["", "Failed evaluations (first of each problem as the report lists them):", ""]
+        lines += [f"- `{n}` evaluation {f['evaluation']}: {f['error']}" for n, f in fails[:10]]
+    lines += ["", "## Residuals", ""]
+    rows = []
+    kinds = {"flow_function": ("σᵤ", "kPa", "σ₁"), "bulk_density": ("bulk density", "kg/m³", "σ₁"),
+             "k0": ("K₀", "", "σ_v")}
+    for m in cal["moisture"]:
+        for kind in TERMS:
+            n, u, s = kinds[kind]
+            for q in m["residuals"][kind]:
+                rows.append([f"{m['mc_percent']:g}", n, f"{s} {q['stress']:g} kPa", f"{q['lab']:.4g} ± {q['u']:.2g} {u}",
+                             f"{q['model']:.4g} {u}", f"{q['normalised']:+.2f}"])
+    lines.append(md_table(["MC (%)", "quantity", "at", "lab ± u", "model", "(model − lab) / u"], rows))
+    if mp is not None:
+        lines += ["", "## Moisture map", ""] + md_map_section(mp[0], mp[1])
+    if hist is not None:
+        lines += ["", f"History: `{hist['path']}` ({sum(len(v['misfit']) for v in hist['problems'].values())} "
+                      "committed evaluations read)."]
+    if notes:
+        lines += ["", "Notes: " + " ".join(n[0].upper() + n[1:] + "." for n in notes)]
+    lines += [""] + md_provenance(cal) + [""]
+    path = os.path.join(folder, "summary.md")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines))
+    return path
+
+
+def write_sensitivity_summary(sens, figs, folder):
+    names = [p["name"] for p in sens["parameters"]]
+    lines = [f"# Sensitivity {sens['study']}: summary", "", f"Model: {sens['model']}. Parameters (bounds, scale): "
+             + "; ".join(f"{PARAMETER_LABELS.get(p['name'], p['name'])} {p['lower']:g}–{p['upper']:g} "
+                         f"{PARAMETER_UNITS.get(p['name'], '')} ({p['scale']})" for p in sens["parameters"]) + ".",
+             "", md_figures(figs)]
+    if "morris" in sens:
+        m = sens["morris"]
+        lines += ["", f"## Morris ({m['trajectories']} trajectories, {m['levels']} levels, {m['evaluations']} "
+                      "evaluations): μ* / σ per whole bound range, in output units", ""]
+        rows = [[" ".join(output_label(o)).replace(" 1", "")] +
+                [f"{m['effects'][o][p]['mu_star']:.3g} / {m['effects'][o][p]['sigma']:.3g}" for p in names]
+                for o in sens["outputs"]]
+        lines.append(md_table(["output (unit)"] + [PARAMETER_LABELS.get(p, p) for p in names], rows))
+    if "lhs" in sens:
+        lines += ["", f"## Latin hypercube ({sens['lhs']['samples']} samples): Spearman rank correlation", ""]
+        rows = [[output_label(o)[0]] + [fmt(sens["lhs"]["spearman"][o][p], 2, signed=True) for p in names]
+                for o in sens["outputs"]]
+        lines.append(md_table(["output"] + [PARAMETER_LABELS.get(p, p) for p in names], rows))
+    lines += [""] + md_provenance(sens) + [""]
+    path = os.path.join(folder, "summary.md")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines))
+    return path
+
+
+def write_map_summary(mp, figs, folder):
+    lines = ["# Surface energy map: summary", ""]
+    if mp["report"]:
+        lines += [f"From the calibration report `{mp['report']}`.", ""]
+    lines += [md_figures(figs), ""] + md_map_section(mp, "map.json") + [""]
+    path = os.path.join(folder, "map_summary.md")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines))
+    return path
+
+
+def plot_calibration_report(r, path):
+    cal = read_calibration(r)
+    folder = os.path.dirname(os.path.abspath(path))
+    notes = []
+    hist = read_history(cal, folder, notes)
+    mp = None
+    map_path = os.path.join(folder, "map.json")
+    if os.path.isfile(map_path):
+        try:
+            mr = Reader(map_path)
+            if mr.root.get("format") == MAP_FORMAT:
+                mp = (read_map(mr), "map.json")
+        except ReportError as e:
+            notes.append(f"the map beside the report is not drawn ({e})")
+    else:
+        notes.append("no map.json beside the report (run `calidem map` on it for the moisture map)")
+    plt = setup_matplotlib()
+    written, figs = [], []
+    if hist is not None and hist["problems"]:
+        plot_calibration_history(plt, cal, hist, folder, written)
+        figs.append(("calibration_history", "misfit against evaluation"))
+        if plot_parameter_traces(plt, cal, hist, folder, written):
+            figs.append(("parameter_traces", "parameter traces"))
+    if plot_fit_flow_function(plt, cal, folder, written):
+        figs.append(("fit_flow_function", "flow function fitted against lab"))
+    if mp is not None:
+        plot_moisture_map(plt, mp[0], folder, written, f"Calibration {cal['study']}: surface energy against moisture")
+        figs.append(("moisture_map", "moisture map"))
+    for n in notes:
+        print(f"plot_report.py: note: {n}", file=sys.stderr)
+    written.append(write_calibration_summary(cal, hist, mp, figs, notes, folder))
+    return folder, written
+
+
+def plot_map_report(r, path):
+    mp = read_map(r)
+    folder = os.path.dirname(os.path.abspath(path))
+    plt = setup_matplotlib()
+    written = []
+    plot_moisture_map(plt, mp, folder, written)
+    written.append(write_map_summary(mp, [("moisture_map", "moisture map")], folder))
+    return folder, written
+
+
+def plot_sensitivity_report(r, path):
+    sens = read_sensitivity(r)
+    folder = os.path.dirname(os.path.abspath(path))
+    plt = setup_matplotlib()
+    written, figs = [], []
+    if "morris" in sens:
+        plot_sensitivity_morris(plt, sens, folder, written)
+        figs.append(("sensitivity_morris", "Morris μ* and σ"))
+    if "lhs" in sens:
+        plot_sensitivity_lhs(plt, sens, folder, written)
+        figs.append(("sensitivity_lhs", "LHS rank correlations"))
+    written.append(write_sensitivity_summary(sens, figs, folder))
+    return folder, written
+
+
+REPORT_KINDS = {CALIBRATION_FORMAT: plot_calibration_report, MAP_FORMAT: plot_map_report,
+                SENSITIVITY_FORMAT: plot_sensitivity_report}
+
+
 def main(argv):
     if len(argv) != 2 or argv[1] in ("-h", "--help"):
         print("usage: plot_report.py REPORT.json", file=sys.stderr)
         return 0 if len(argv) == 2 else 2
     try:
+        r = Reader(argv[1])
+        fmt_name = r.root.get("format")
+        if fmt_name in REPORT_KINDS:
+            folder, written = REPORT_KINDS[fmt_name](r, argv[1])
+            print(f"figures of {argv[1]} -> {folder}: " + ", ".join(os.path.basename(p) for p in written))
+            return 0
+        if fmt_name is not None and "cases" not in r.root:
+            r.fail("format", f"unknown report format {json.dumps(fmt_name)[:60]} (expected a lab-test study report "
+                   f"or one of {', '.join(REPORT_KINDS)})")
         report = read_report(argv[1])
     except ReportError as e:
         print(f"plot_report.py: input error: {e}", file=sys.stderr)

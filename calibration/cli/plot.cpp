@@ -1,5 +1,6 @@
-// calidem plot REPORT.json: the figures (PNG and SVG) and the one-page summary.md of a lab-test
-// study report, written next to the report by scripts/plot_report.py (matplotlib). `calidem report`
+// calidem plot REPORT.json: the figures (PNG and SVG) and the one-page summary.md of a report
+// (lab-test study, calibration, moisture map or sensitivity), written next to the report by
+// scripts/plot_report.py (matplotlib, h5py for calibration histories). `calidem report`
 // calls the same function at its end when matplotlib is installed.
 #include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"

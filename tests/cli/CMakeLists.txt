@@ -56,3 +56,42 @@ add_test(NAME cli:plot-missing-summary
                  "-DEXPECT_ERROR=b/summary.json: missing,case 'b' finished" -P ${CLI_DIR}/check_plot.cmake)
 set_tests_properties(cli:plot cli:report-plots cli:plot-not-json cli:plot-missing-field
                      cli:plot-missing-summary PROPERTIES LABELS cli)
+
+# Calibration, moisture-map and sensitivity reports (plot_report.py tells them by their "format";
+# the calibration history needs python3-h5py). data/plot_calibration: a tiny stand-in calibration
+# (study.json; two moisture contents, k2 shared with a box reaching below k1, so two evaluations
+# fail) with its history (a compact copy of the committed rows, same layout) and map.json;
+# data/plot_map: the quickstart_standin map; data/plot_sensitivity: a small stand-in Morris + LHS.
+set(CAL_DATA ${CLI_DIR}/data/plot_calibration)
+add_test(NAME cli:plot-calibration
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CAL_DATA} -DWORK=${PLOT_WORK}/calibration
+                 -DFIGURES=calibration_history,parameter_traces,fit_flow_function,moisture_map
+                 "-DEXPECT_TEXT=# Calibration plot_calibration: summary,Total misfit **11540**,| 1 | `joint` | 10.14,| 4 | `joint` | 29.03,37 (2 failed),needs 0 < k1 <= k2,Surface energy map,History: "
+                 -P ${CLI_DIR}/check_plot.cmake)
+# Without its history the report alone still gives the fit and map figures, and summary.md says why
+# the history figures are missing.
+add_test(NAME cli:plot-calibration-no-history
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CAL_DATA}
+                 -DWORK=${PLOT_WORK}/calibration-no-history -DDELETE=history.h5
+                 -DFIGURES=fit_flow_function,moisture_map -DABSENT=calibration_history,parameter_traces
+                 "-DEXPECT_TEXT=was not found,calibration history and parameter traces are not drawn,Total misfit"
+                 -P ${CLI_DIR}/check_plot.cmake)
+add_test(NAME cli:plot-calibration-missing-field
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CAL_DATA}
+                 -DWORK=${PLOT_WORK}/calibration-missing-field -DREMOVE=moisture,1,parameters,surface_energy_J_m2
+                 -DFIGURES=calibration_history
+                 "-DEXPECT_ERROR=report.json: moisture[1].parameters.surface_energy_J_m2: missing"
+                 -P ${CLI_DIR}/check_plot.cmake)
+add_test(NAME cli:plot-map
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CLI_DIR}/data/plot_map
+                 -DWORK=${PLOT_WORK}/map -DREPORT=map.json -DFIGURES=moisture_map -DSUMMARY=map_summary.md
+                 "-DEXPECT_TEXT=# Surface energy map,supported on MC 1–6 %,saturating γ = a (1 − exp(−MC / b))"
+                 -P ${CLI_DIR}/check_plot.cmake)
+add_test(NAME cli:plot-sensitivity
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CLI_DIR}/data/plot_sensitivity
+                 -DWORK=${PLOT_WORK}/sensitivity -DREPORT=sensitivity.json
+                 -DFIGURES=sensitivity_morris,sensitivity_lhs
+                 "-DEXPECT_TEXT=# Sensitivity plot_sensitivity: summary,## Morris (4 trajectories,Spearman rank correlation"
+                 -P ${CLI_DIR}/check_plot.cmake)
+set_tests_properties(cli:plot-calibration cli:plot-calibration-no-history cli:plot-calibration-missing-field
+                     cli:plot-map cli:plot-sensitivity PROPERTIES LABELS cli)
