@@ -54,7 +54,10 @@ TEST_CASE("every stage keeps every particle and the platens agree at rest") {
 
   Curve curve;
   ConfinedState reached{};
-  confined_load(cell, spec, runner, 20e3, curve, reached);
+  // Slowly, so that the load that remains when the platen stops is static, not inertial.
+  TestSpec slow = spec;
+  slow.protocol.consolidation_speed = 0.005;
+  confined_load(cell, slow, runner, 20e3, curve, reached);
   CHECK(reached.top_stress >= 20e3);
   CHECK(census(cell).bodies == 150);
   CHECK(census(cell).inside_mould);
@@ -67,8 +70,11 @@ TEST_CASE("every stage keeps every particle and the platens agree at rest") {
     avg.add(cell);
   }
   const double weight_stress = cell.mass() * 9.81 / cell.area();
-  CHECK(avg.mean_bottom() - avg.mean_top() == doctest::Approx(weight_stress).epsilon(0.3));
-  CHECK(std::abs(avg.mean_bottom() - avg.mean_top() - weight_stress) < 0.01 * avg.mean_top());
+  CAPTURE(avg.mean_top());
+  CAPTURE(avg.mean_bottom());
+  CAPTURE(weight_stress);
+  CHECK(avg.mean_top() > 0.1 * 20e3); // the platen still carries load
+  CHECK(std::abs(avg.mean_bottom() - avg.mean_top() - weight_stress) < 1e-3 * avg.mean_top());
 
   Curve unloading, crushing;
   confined_unload(cell, spec, runner, unloading);
