@@ -204,8 +204,11 @@ json study_report(const json& study, const std::string& study_file, const std::s
     entry["cost"] = s["cost"];
     entry["built_by_commits"] = s["built_by_commits"];
     if (c.contains("compare")) entry["lab"] = compare_with_lab(s, c["compare"], where + ".compare");
-    if (c.contains("reference"))
+    if (c.contains("reference")) {
       entry["fidelity_check"] = compare_with_reference(s, c["reference"].get<std::string>());
+      // A comparison whose reference has not finished leaves the study unfinished too.
+      complete = complete && entry["fidelity_check"]["complete"].get<bool>();
+    }
     cases.push_back(entry);
   }
   return {{"report", "lab-test study"},
