@@ -18,8 +18,9 @@ doctest_discover_tests(calidem_system_tests TEST_PREFIX "system:" ADD_LABELS 0 P
 # Command-line contracts: the program itself, run as a user would.
 add_subdirectory(cli)
 
-# Calibration layer (lab data loading and validation, importers): fast, so labelled "unit" and also
-# run under the sanitizers. The tests read the shipped experiments_data/ files from the source tree.
+# Calibration layer (lab data loading and validation, importers, lab-test specs and study reports,
+# and a 40-particle EPT that runs every stage): fast, so labelled "unit" and also run under the
+# sanitizers. The tests read the shipped experiments_data/ files from the source tree.
 file(GLOB calibration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calibration/*.cpp)
 add_executable(calidem_calibration_tests main.cpp ${calibration_sources})
 target_link_libraries(calidem_calibration_tests PRIVATE calidem_calibration calidem_warnings doctest::doctest)
