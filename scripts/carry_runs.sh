@@ -13,7 +13,8 @@ for top in "$@"; do
     for f in "$dir"/level_*.json "$dir"/summary.json "$dir"/checkpoints/*.h5; do
       [ -f "$f" ] && files+=("$f")
     done
-    git add -A -- "$dir"        # records the deletion of an older, carried checkpoint
+    # Record the deletion of an older, carried checkpoint (tracked files only: the folder is ignored).
+    git ls-files -z -- "$dir" | xargs -0 -r git add -u --
     git add -f "${files[@]}"
     echo "carried $dir: ${#files[@]} files"
   done
