@@ -54,7 +54,7 @@ int calibrate(const Args& args) {
                 m["misfit_terms"]["bulk_density"].get<double>(), m["misfit_terms"]["k0"].get<double>(),
                 m["flow_function_r2"].get<double>());
   }
-  return 0;
+  return plot_if_available(file, "calibrate");
 }
 
 } // namespace calidem::cli

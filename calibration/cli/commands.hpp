@@ -31,5 +31,8 @@ bool plotting_available();
 /// Writes the figures and summary.md of a study report next to it; returns the script's exit
 /// status (0, or 2 for a malformed report).
 int plot_report(const std::string& report_json);
+/// plot_report when the plotting dependency is there (returning its status), else one line that
+/// says how to get the figures (returning 0): the end of every command that writes a report.
+int plot_if_available(const std::string& report_json, const std::string& command);
 
 } // namespace calidem::cli

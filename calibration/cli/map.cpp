@@ -27,7 +27,7 @@ int map(const Args& args) {
   std::printf("  linear:     gamma = %.4g mc + %.4g J/m^2, R^2 %.4f\n", m.slope, m.intercept, m.linear_r2);
   std::printf("  saturating: gamma = %.4g (1 - exp(-mc / %.4g)) J/m^2, R^2 %.4f%s\n", m.a, m.b,
               m.saturating_r2, m.b_at_bound ? " (b at its search bound: the data do not saturate)" : "");
-  return 0;
+  return plot_if_available(out, "map");
 }
 
 int predict(const Args& args) {

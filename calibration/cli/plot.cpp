@@ -100,4 +100,18 @@ int plot(const Args& args) {
   return plot_report(a.positional[0]);
 }
 
+int plot_if_available(const std::string& report_json, const std::string& command) {
+  if (!plotting_available()) {
+    std::printf("figures skipped: %s cannot import matplotlib (install python3-matplotlib python3-numpy, "
+                "e.g. bash scripts/install-deps.sh, then run calidem plot %s)\n",
+                plot_python().c_str(), report_json.c_str());
+    return 0;
+  }
+  const int rc = plot_report(report_json);
+  if (rc != 0)
+    std::fprintf(stderr, "calidem %s: the figures failed (status %d); %s is written\n", command.c_str(), rc,
+                 report_json.c_str());
+  return rc;
+}
+
 } // namespace calidem::cli

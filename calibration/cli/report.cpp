@@ -52,16 +52,7 @@ int report(const Args& args) {
           c["fidelity_check"]["cost"]["fraction_of_reference"].get<double>());
   }
   // The figures and summary.md, when matplotlib is there; the report itself stands without them.
-  if (plotting_available()) {
-    const int rc = plot_report((fs::path(out) / "report.json").string());
-    if (rc != 0)
-      std::fprintf(stderr, "calidem report: the figures failed (status %d); report.json is written\n", rc);
-    return rc;
-  }
-  std::printf("figures skipped: %s cannot import matplotlib (install python3-matplotlib python3-numpy, "
-              "e.g. bash scripts/install-deps.sh, then run calidem plot %s/report.json)\n",
-              plot_python().c_str(), out.c_str());
-  return 0;
+  return plot_if_available((fs::path(out) / "report.json").string(), "report");
 }
 
 } // namespace calidem::cli

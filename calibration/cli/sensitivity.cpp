@@ -45,7 +45,7 @@ int sensitivity(const Args& args) {
       for (const auto& [p, e] : per.items()) std::printf("  %s %.3g", p.c_str(), e["mu_star"].get<double>());
       std::printf("\n");
     }
-  return 0;
+  return plot_if_available(f, "sensitivity");
 }
 
 } // namespace calidem::cli
