@@ -152,6 +152,23 @@ std::vector<EvaluationRecord> read_problem(const Hdf5Group& g) {
   return out;
 }
 
+/// Writes a history holding `study_json` and what `fill` adds to the root (the problems) to a
+/// temporary file, then renames it over `path`: a kill never leaves half a history there.
+template <class Fill> void write_history(const std::string& path, const std::string& study_json, Fill fill) {
+  const std::string tmp = path + ".tmp";
+  {
+    Hdf5File f = Hdf5File::create(tmp, true);
+    Hdf5Group root = f.root();
+    root.set_attribute("format", format_name);
+    root.set_attribute("format_version", 1.0);
+    root.write_string("study", study_json);
+    root.create_group("problems");
+    fill(root);
+    f.close();
+  }
+  std::filesystem::rename(tmp, path);
+}
+
 } // namespace
 
 std::string to_string(Stage s) {
@@ -170,17 +187,7 @@ History::History(const std::string& path, const std::string& study_json) : path_
   namespace fs = std::filesystem;
   if (!fs::exists(path)) {
     if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
-    const std::string tmp = path + ".tmp";
-    {
-      Hdf5File f = Hdf5File::create(tmp, true);
-      Hdf5Group root = f.root();
-      root.set_attribute("format", format_name);
-      root.set_attribute("format_version", 1.0);
-      root.write_string("study", study_json);
-      root.create_group("problems");
-      f.close();
-    }
-    fs::rename(tmp, path);
+    write_history(path, study_json, [](Hdf5Group&) {});
     return;
   }
   std::string stored_study;
@@ -208,22 +215,13 @@ History::History(const std::string& path, const std::string& study_json) : path_
                                     e.what());
   }
   // Rewrite only the committed evaluations, so that appends continue from a clean state.
-  const std::string tmp = path + ".tmp";
-  {
-    Hdf5File f = Hdf5File::create(tmp, true);
-    Hdf5Group root = f.root();
-    root.set_attribute("format", format_name);
-    root.set_attribute("format_version", 1.0);
-    root.write_string("study", stored_study);
-    root.create_group("problems");
+  write_history(path, stored_study, [&](Hdf5Group& root) {
     for (const auto& [name, recs] : loaded_) {
       ProblemShape s = shapes[name];
       create_problem(root, name, s);
       for (const auto& r : recs) append_record(root, name, s, r);
     }
-    f.close();
-  }
-  fs::rename(tmp, path);
+  });
 }
 
 std::vector<EvaluationRecord> History::records(const std::string& problem) const {

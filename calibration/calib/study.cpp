@@ -110,16 +110,6 @@ bool Study::joint() const {
   return std::any_of(free.begin(), free.end(), [](const FreeParameter& f) { return !f.per_moisture; });
 }
 
-json read_json_file(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file, "cannot open the file");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-}
-
 std::vector<FreeParameter> parse_free_parameters(const json& j, const std::string& path) {
   if (!j.is_array() || j.empty()) throw InputError(path, "must be a non-empty array of free parameters");
   std::vector<FreeParameter> out;

@@ -6,6 +6,7 @@
 // before anything runs; every problem is a dem::InputError naming the file and the field.
 #include "calibration/calib/parameters.hpp"
 #include "calibration/data/lab_data.hpp"
+#include "dem/io/text_file.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -90,6 +91,6 @@ ContactParameters parse_fixed(const nlohmann::json& j, const std::string& path,
                               const std::vector<FreeParameter>& free);
 
 /// Reads a JSON file; a missing or malformed file is an InputError naming it.
-nlohmann::json read_json_file(const std::string& file);
+using dem::io::read_json_file;
 
 } // namespace calidem::calib

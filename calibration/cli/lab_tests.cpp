@@ -22,12 +22,7 @@ int run_lab_test(const Args& args, const char* test) {
   if (a.positional.size() != 1)
     throw dem::InputError(std::string("calidem ") + test, "expects one CONFIG.json argument");
   const std::string file = a.positional[0];
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(dem::io::read_text_file(file));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw dem::InputError(file, std::string("not valid JSON: ") + e.what());
-  }
+  nlohmann::json j = dem::io::read_json_file(file);
   if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");
   lab::RunOptions o;
   o.quiet = a.integer("quiet", 0, 0, 1) == 1;

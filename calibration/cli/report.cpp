@@ -6,6 +6,7 @@
 #include "calibration/cli/commands.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/report/study_report.hpp"
+#include "dem/io/text_file.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -17,7 +18,7 @@ int report(const Args& args) {
   const auto a = parse_args(args, {"runs", "output"});
   if (a.positional.size() != 1) throw dem::InputError("calidem report", "expects one STUDY.json argument");
   const std::string file = a.positional[0];
-  const auto study = lab::output::read_json(file);
+  const auto study = dem::io::read_json_file(file);
   const std::string name = study.value("name", fs::path(file).stem().string());
   const std::string runs = a.get("runs", (fs::path("runs") / name).string());
   const std::string out = a.get("output", (fs::path("reports") / name).string());

@@ -110,9 +110,12 @@ void Cell::remove_mould() {
 bool Cell::mould_present() const {
   return world_.wall(mould_wall).active;
 }
+bool Cell::platen_placed() const {
+  return world_.wall(platen_wall).active;
+}
 
 void Cell::update_band() {
-  const double h = world_.wall(platen_wall).active ? platen_z() : packing_top();
+  const double h = platen_placed() ? platen_z() : packing_top();
   auto& m = world_.wall(mould_wall);
   m.band_z_min = 0.5 * (1 - band_fraction_) * h;
   m.band_z_max = 0.5 * (1 + band_fraction_) * h;
@@ -154,6 +157,7 @@ int rain_fill(Cell& cell, const TestSpec& spec, dem::Rng& rng,
     world.run(batch_steps);
     if (progress) progress(cell, placed);
   }
+  cell.update_band(); // for the rest; from then on the platen sets it
   return batches;
 }
 

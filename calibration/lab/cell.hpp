@@ -41,7 +41,9 @@ public:
   void set_platen_velocity(double vz); // m/s, + up
   void remove_mould();
   bool mould_present() const;
-  /// Keeps the lateral reading band on the central `lateral_band` fraction of the sample.
+  bool platen_placed() const;
+  /// Puts the lateral reading band on the central `lateral_band` fraction of the sample: between
+  /// the platens once the top one is placed (cheap, every step), else of the packing (O(N)).
   void update_band();
 
   static constexpr std::size_t base_wall = 0, mould_wall = 1, platen_wall = 2;

@@ -35,12 +35,13 @@ void write_json(const std::string& path, const nlohmann::json& j) {
   fs::rename(tmp, path);
 }
 
-nlohmann::json read_json(const std::string& path) {
-  try {
-    return nlohmann::json::parse(dem::io::read_text_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw dem::InputError(path, std::string("not valid JSON: ") + e.what());
-  }
+std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::string& name,
+                                                const TestSpec& spec) {
+  if (!o.records) return nullptr;
+  dem::io::RunRecordOptions ro;
+  ro.sample_interval = spec.protocol.sample_interval;
+  return std::make_unique<dem::io::RunRecord>((fs::path(o.output_dir) / name).string(), spec.to_json().dump(),
+                                              ro);
 }
 
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test) {
@@ -50,7 +51,7 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
   // Provenance of the start is kept (not compared): a resumed run may be built from another
   // commit, and each level file names its own.
   if (fs::exists(path)) {
-    const auto theirs = read_json(path);
+    const auto theirs = dem::io::read_json_file(path);
     // The name is a label and the thread count does not change results: neither makes it
     // another configuration.
     const auto identity = [](nlohmann::json s) {
@@ -130,15 +131,6 @@ std::string level_path(const std::string& dir, int level) {
   return (fs::path(dir) / ("level_" + std::to_string(level) + ".json")).string();
 }
 
-std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::string& name,
-                                                const TestSpec& spec) {
-  if (!o.records) return nullptr;
-  dem::io::RunRecordOptions ro;
-  ro.sample_interval = spec.protocol.sample_interval;
-  return std::make_unique<dem::io::RunRecord>((fs::path(o.output_dir) / name).string(), spec.to_json().dump(),
-                                              ro);
-}
-
 std::string label_of(const TestSpec& spec, const std::string& test) {
   return test + "[" + spec.name + "]";
 }
@@ -160,7 +152,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     const double sigma = run.sigma_1[static_cast<std::size_t>(k)];
     StageRunner branch(label_of(spec, "ept") + "[" + dem::format_number(sigma / 1e3) + " kPa]", run.protocol,
                        options.quiet, options.progress_every_s);
-    auto record = open_record(options, "level_" + std::to_string(k) + ".h5", run);
+    auto record = output::open_record(options, "level_" + std::to_string(k) + ".h5", run);
     branch.set_record(record.get());
     Curve unloading, crushing;
     CrushResult result;
@@ -202,7 +194,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
       if (have >= 0 && !fs::exists(level_path(dir, have))) run_branch(have, *cell, path);
     } else {
       cell.emplace(run);
-      auto record = open_record(options, "fill.h5", run);
+      auto record = output::open_record(options, "fill.h5", run);
       runner.set_record(record.get());
       for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
       path.initial_height = cell->height();
@@ -212,7 +204,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
                                nlohmann::json{{"path", path.to_json()}}.dump());
     }
     for (int k = path.reached + 1; k < n; ++k) {
-      auto record = open_record(options, "loading_" + std::to_string(k) + ".h5", run);
+      auto record = output::open_record(options, "loading_" + std::to_string(k) + ".h5", run);
       runner.set_record(record.get());
       ConfinedState reached{};
       const auto log = confined_load(*cell, run, runner, run.sigma_1[static_cast<std::size_t>(k)],
@@ -236,23 +228,17 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
   }
   nlohmann::json levels = nlohmann::json::array();
-  for (int k = 0; k < n; ++k) levels.push_back(output::read_json(level_path(dir, k)));
+  for (int k = 0; k < n; ++k) levels.push_back(dem::io::read_json_file(level_path(dir, k)));
 
   // Summary: the flow function and its linear fit, densities, costs.
   std::vector<double> s1, su;
-  double wall = 0, steps = 0;
+  StageCost cost;
   for (const auto& l : levels) {
     s1.push_back(l.at("sigma_1_kPa"));
     su.push_back(l.at("sigma_u_kPa"));
-    for (const auto& s : l.at("stages")) {
-      wall += s.at("wall_s").get<double>();
-      steps += s.at("steps").get<double>();
-    }
+    cost.add(l.at("stages"));
   }
-  for (const auto& s : path.stages) {
-    wall += s.at("wall_s").get<double>();
-    steps += s.at("steps").get<double>();
-  }
+  cost.add(path.stages);
   const LinearFit fit = fit_line(s1, su);
   // Every commit that built a part of this result (more than one if it was resumed).
   nlohmann::json commits = nlohmann::json::array();
@@ -260,8 +246,8 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     const auto c = p.value("git_commit", std::string("unknown"));
     if (std::find(commits.begin(), commits.end(), c) == commits.end()) commits.push_back(c);
   };
-  note_commit(
-      output::read_json((fs::path(dir) / "config.json").string()).value("started", nlohmann::json::object()));
+  note_commit(dem::io::read_json_file((fs::path(dir) / "config.json").string())
+                  .value("started", nlohmann::json::object()));
   for (const auto& l : levels) note_commit(l.value("provenance", nlohmann::json::object()));
   // K on the loading path at the K0 test's vertical stress: the same confined compression.
   nlohmann::json k0 = nullptr;
@@ -298,7 +284,9 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
       {"levels", levels},
       {"fill_and_loading", path.to_json()},
       {"cost",
-       {{"wall_s", wall}, {"steps", steps}, {"note", "sum over stages; a resumed run adds its parts"}}},
+       {{"wall_s", cost.wall_s},
+        {"steps", cost.steps},
+        {"note", "sum over stages; a resumed run adds its parts"}}},
   };
   output::write_json((fs::path(dir) / "summary.json").string(), summary);
   return summary;

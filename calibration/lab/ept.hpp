@@ -9,10 +9,15 @@
 // the furthest checkpoint of the loading path, skipping finished branches.
 #include "calibration/lab/spec.hpp"
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+namespace dem::io {
+class RunRecord;
+}
 
 namespace calidem::lab {
 
@@ -40,7 +45,10 @@ namespace output {
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test);
 /// Writes JSON to path via a temporary file and a rename, so a killed run never leaves half a file.
 void write_json(const std::string& path, const nlohmann::json& j);
-nlohmann::json read_json(const std::string& path);
+/// The HDF5 record output_dir/name of a phase (sampled at the protocol's interval), or nullptr
+/// when records are off.
+std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::string& name,
+                                                const TestSpec& spec);
 } // namespace output
 
 } // namespace calidem::lab

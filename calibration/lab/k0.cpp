@@ -20,12 +20,6 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner("k0[" + spec.name + "]", run.protocol, options.quiet, options.progress_every_s);
   const std::string rested = (fs::path(dir) / "checkpoints" / "rested.h5").string();
-  const auto record_options = [&] {
-    dem::io::RunRecordOptions ro;
-    ro.sample_interval = run.protocol.sample_interval;
-    return ro;
-  }();
-
   nlohmann::json stages = nlohmann::json::array();
   std::optional<Cell> cell;
   if (fs::exists(rested)) {
@@ -35,18 +29,15 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
     runner.report(*cell, "resume", "from " + rested);
   } else {
     cell.emplace(run);
-    std::optional<dem::io::RunRecord> record;
-    if (options.records)
-      record.emplace((fs::path(dir) / "fill.h5").string(), run.to_json().dump(), record_options);
-    runner.set_record(record ? &*record : nullptr);
+    auto record = output::open_record(options, "fill.h5", run);
+    runner.set_record(record.get());
     for (const auto& s : fill_and_rest(*cell, run, runner)) stages.push_back(s.to_json());
+    if (record) record->close();
     runner.set_record(nullptr);
     dem::io::save_checkpoint(cell->world(), rested, nlohmann::json{{"stages", stages}}.dump());
   }
-  std::optional<dem::io::RunRecord> record;
-  if (options.records)
-    record.emplace((fs::path(dir) / "compression.h5").string(), run.to_json().dump(), record_options);
-  runner.set_record(record ? &*record : nullptr);
+  auto record = output::open_record(options, "compression.h5", run);
+  runner.set_record(record.get());
   const double h0 = cell->height();
   Curve loading, unloading;
   ConfinedState at_target{};
@@ -55,11 +46,8 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
   runner.set_record(nullptr);
   if (record) record->close();
 
-  double wall = 0, steps = 0;
-  for (const auto& s : stages) {
-    wall += s.at("wall_s").get<double>();
-    steps += s.at("steps").get<double>();
-  }
+  StageCost cost;
+  cost.add(stages);
   nlohmann::json summary = {
       {"test", "k0"},
       {"provenance", provenance()},
@@ -74,7 +62,7 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
       {"loading", curve_to_json(loading, h0)},
       {"unloading", curve_to_json(unloading, h0)},
       {"stages", stages},
-      {"cost", {{"wall_s", wall}, {"steps", steps}}},
+      {"cost", {{"wall_s", cost.wall_s}, {"steps", cost.steps}}},
   };
   output::write_json((fs::path(dir) / "summary.json").string(), summary);
   return summary;

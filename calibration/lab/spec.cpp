@@ -244,14 +244,7 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
 }
 
 TestSpec load_test_spec(const std::string& file) {
-  const std::string text = dem::io::read_text_file(file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(file, std::string("not valid JSON: ") + e.what());
-  }
-  return parse_test_spec(j, file);
+  return parse_test_spec(dem::io::read_json_file(file), file);
 }
 
 dem::ContactModel contact_model(const ContactSpec& c) {

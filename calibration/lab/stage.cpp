@@ -55,7 +55,7 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
       }
       w.step();
       ++log.steps;
-      cell.update_band();
+      if (cell.platen_placed()) cell.update_band(); // else it would scan every sphere every step
       if (record_) record_->sample(w);
       log.ended = after_step(cell);
       if (!log.ended.empty()) break;

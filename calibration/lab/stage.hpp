@@ -24,6 +24,17 @@ struct StageLog {
   static StageLog from_json(const nlohmann::json& j);
 };
 
+/// Wall time and steps summed over logged stages (StageLog::to_json form): a run's cost.
+struct StageCost {
+  double wall_s = 0, steps = 0;
+  void add(const nlohmann::json& stages) {
+    for (const auto& s : stages) {
+      wall_s += s.at("wall_s").get<double>();
+      steps += s.at("steps").get<double>();
+    }
+  }
+};
+
 /// Stresses averaged over a number of steps (the platen force fluctuates step to step).
 struct StressAverage {
   double top = 0, bottom = 0, lateral = 0;

@@ -4,6 +4,7 @@
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/text_file.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -115,7 +116,7 @@ json compare_with_reference(const json& summary, const std::string& reference) {
   const std::string path = (fs::path(reference) / "summary.json").string();
   if (!fs::exists(path))
     return {{"reference", reference}, {"complete", false}, {"note", "the reference run has not finished"}};
-  const json ref = lab::output::read_json(path);
+  const json ref = dem::io::read_json_file(path);
   const auto& a = summary.at("levels");
   const auto& b = ref.at("levels");
   json pts = json::array();
@@ -173,7 +174,7 @@ json study_report(const json& study, const std::string& study_file, const std::s
       for (int k = 0; k < 64; ++k)
         if (fs::exists(folder / ("level_" + std::to_string(k) + ".json")))
           done.push_back(
-              lab::output::read_json((folder / ("level_" + std::to_string(k) + ".json")).string()));
+              dem::io::read_json_file((folder / ("level_" + std::to_string(k) + ".json")).string()));
       entry["complete"] = false;
       entry["finished_levels"] = json::array();
       for (const auto& l : done)
@@ -183,7 +184,7 @@ json study_report(const json& study, const std::string& study_file, const std::s
       cases.push_back(entry);
       continue;
     }
-    const json s = lab::output::read_json(summary_path.string());
+    const json s = dem::io::read_json_file(summary_path.string());
     entry["complete"] = true;
     entry["fidelity"] = s["fidelity"];
     entry["particles"] = s["particles"];

@@ -8,6 +8,8 @@
 #include <string>
 #include <system_error>
 
+#include <nlohmann/json.hpp>
+
 namespace dem::io {
 
 inline std::string read_text_file(const std::string& path) {
@@ -20,6 +22,15 @@ inline std::string read_text_file(const std::string& path) {
   s << in.rdbuf();
   if (in.bad()) throw InputError(path, "read error");
   return s.str();
+}
+
+/// A whole JSON file; a syntax error is an InputError naming the file and the position.
+inline nlohmann::json read_json_file(const std::string& path) {
+  try {
+    return nlohmann::json::parse(read_text_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, std::string("not valid JSON: ") + e.what());
+  }
 }
 
 } // namespace dem::io
