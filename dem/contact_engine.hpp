@@ -1,7 +1,9 @@
 #pragma once
-// The force loop for one contact law. Pair forces are computed into per-pair slots in
-// parallel and then summed per sphere in a fixed order (its row, then its column, then its
-// walls), so results are bitwise identical for any number of threads.
+// The force loop for one contact law. Each sphere's row of pairs is one thread's work: the row's
+// forces on the sphere are summed there, and what each pair does to its partner goes into a
+// per-pair slot; a second pass adds each sphere's column slots and then its walls. The order of
+// every sum is fixed (row, column, walls), so results are bitwise identical for any number of
+// threads, without atomics.
 #include "dem/contact/contact_law.hpp"
 #include "dem/input_error.hpp"
 #include "dem/neighbor_list.hpp"
@@ -86,9 +88,7 @@ public:
       }
     pair_history_ = std::move(history);
     pair_touching_ = std::move(touching);
-    pair_force_.assign(now.pair_count(), Vec3::Zero());
-    pair_torque_1_.assign(now.pair_count(), Vec3::Zero());
-    pair_torque_2_.assign(now.pair_count(), Vec3::Zero());
+    partner_load_.assign(now.pair_count(), PartnerLoad{});
   }
 
   void resize(std::size_t spheres, std::size_t walls) override {
@@ -226,6 +226,7 @@ public:
 #pragma omp parallel for if (n > parallel_threshold) schedule(dynamic, 256) reduction(+ : pair_contacts) reduction(max : max_rel)
     for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<Index>(ii);
+      Vec3 row_force = Vec3::Zero(), row_torque = Vec3::Zero();
       for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p) {
         const Index j = list.partner[p];
         const Vec3 d = s.position[j] - s.position[i];
@@ -235,9 +236,7 @@ public:
           if (pair_touching_[p]) { // separated: the contact and its history end
             pair_touching_[p] = 0;
             pair_history_[p] = History{};
-            pair_force_[p].setZero();
-            pair_torque_1_[p].setZero();
-            pair_torque_2_[p].setZero();
+            partner_load_[p] = PartnerLoad{};
           }
           continue;
         }
@@ -253,27 +252,25 @@ public:
             law_.evaluate(g, normal, v_rel, s.omega[i] - s.omega[j], friction_, dt, pair_history_[p]);
         pair_history_[p] = r.history;
         pair_touching_[p] = 1;
-        pair_force_[p] = r.force;
-        pair_torque_1_[p] = arm_1.cross(r.force) + r.rolling_torque;
-        pair_torque_2_[p] = arm_2.cross(-r.force) - r.rolling_torque;
+        row_force += r.force;
+        row_torque += arm_1.cross(r.force) + r.rolling_torque;
+        partner_load_[p] = {r.force, arm_2.cross(-r.force) - r.rolling_torque};
         ++pair_contacts;
         max_rel = std::max(max_rel, g.overlap / std::min(s.radius[i], s.radius[j]));
       }
+      s.force[i] = row_force;
+      s.torque[i] = row_torque;
     }
 
     // 2. Wall forces into per-sphere slots, and 3. the per-sphere sums in fixed order.
 #pragma omp parallel for if (n > parallel_threshold) schedule(static) reduction(+ : wall_contacts) reduction(max : max_rel)
     for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<Index>(ii);
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p) {
-        f += pair_force_[p];
-        t += pair_torque_1_[p];
-      }
+      Vec3 f = s.force[i], t = s.torque[i]; // the row's sums
       for (Index k = list.col_start[i]; k < list.col_start[i + 1]; ++k) {
-        const Index p = list.col_pair[k];
-        f -= pair_force_[p];
-        t += pair_torque_2_[p];
+        const PartnerLoad& l = partner_load_[list.col_pair[k]];
+        f -= l.force;
+        t += l.torque;
       }
       // Only the walls this sphere was near at the last list build: the rest cannot touch it.
       for (std::uint32_t mask = near_walls[i]; mask != 0; mask &= mask - 1) {
@@ -350,7 +347,13 @@ private:
   FrictionCoefficients friction_;
   std::vector<History> pair_history_;
   std::vector<std::uint8_t> pair_touching_;
-  std::vector<Vec3> pair_force_, pair_torque_1_, pair_torque_2_;
+  /// What a pair does to its partner (the column sphere): minus `force`, and `torque` about the
+  /// partner's centre. Zero while the pair is apart. One slot, so the column pass reads one line.
+  struct PartnerLoad {
+    Vec3 force = Vec3::Zero();  // N, on the row sphere
+    Vec3 torque = Vec3::Zero(); // N m, on the partner
+  };
+  std::vector<PartnerLoad> partner_load_;
   std::vector<std::vector<History>> wall_history_; // [wall][sphere]
   std::vector<std::vector<std::uint8_t>> wall_touching_;
   std::vector<std::vector<Vec3>> wall_force_;

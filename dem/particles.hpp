@@ -28,9 +28,12 @@ struct Bodies {
   // Properties.
   std::vector<double> mass;            // kg
   std::vector<Vec3> principal_inertia; // kg m^2, body frame
-  std::vector<Index> id;               // insertion order: stable when bodies are reordered in memory
-  std::vector<Index> template_id;      // which BodyTemplate it was made from
-  std::vector<Index> first_sphere;     // size() + 1 entries
+  // Their inverses, so that the step multiplies instead of dividing (set with them).
+  std::vector<double> inverse_mass;  // 1/kg
+  std::vector<Vec3> inverse_inertia; // 1/(kg m^2), per principal axis
+  std::vector<Index> id;             // insertion order: stable when bodies are reordered in memory
+  std::vector<Index> template_id;    // which BodyTemplate it was made from
+  std::vector<Index> first_sphere;   // size() + 1 entries
   // How the step moves the body's frame (fast paths, same result to roundoff): a single sphere at
   // the centre of mass needs no frame at all (omega = L / I); an axisymmetric body whose spheres
   // lie on its symmetry axis (paired particles) needs only that axis, one column of the rotation.

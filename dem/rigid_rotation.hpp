@@ -102,7 +102,7 @@ inline Quat rotate_free_splitting(const Quat& q, const Vec3& L_world, const Vec3
 
 /// Body axis k in world coordinates: column k of the rotation matrix of the unit quaternion q
 /// (9 multiplications instead of a full vector rotation).
-inline Vec3 body_axis(const Quat& q, int k) {
+DEM_ALWAYS_INLINE Vec3 body_axis(const Quat& q, int k) {
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   switch (k) {
   case 0:
@@ -114,24 +114,27 @@ inline Vec3 body_axis(const Quat& q, int k) {
   }
 }
 
-/// Exact torque-free step of an axisymmetric body: moment i_s about body axis s, i_t across it.
-/// H = |pi|^2 / (2 I_t) + pi_s^2 (1/I_s - 1/I_t) / 2. The two terms commute (|pi|^2 is a
-/// Casimir), so the exact flow is a world rotation about L by |L| dt / I_t composed with a body
+/// Exact torque-free step of an axisymmetric body: inverse moment inv_s = 1/I_s about body axis
+/// s, inv_t = 1/I_t across it (inverses, precomputed once per body: the step then divides by
+/// nothing). H = |pi|^2 / (2 I_t) + pi_s^2 (1/I_s - 1/I_t) / 2. The two terms commute (|pi|^2 is
+/// a Casimir), so the exact flow is a world rotation about L by |L| dt / I_t composed with a body
 /// rotation about s by pi_s (1/I_s - 1/I_t) dt (pi_s = L . axis_s is constant under both).
-inline Quat rotate_axisymmetric(const Quat& q, const Vec3& L_world, int s, double i_s, double i_t,
-                                double dt) {
-  const double spin = body_axis(q, s).dot(L_world) * (1.0 / i_s - 1.0 / i_t) * dt;
+DEM_ALWAYS_INLINE Quat rotate_axisymmetric(const Quat& q, const Vec3& L_world, int s, double inv_s,
+                                           double inv_t, double dt) {
+  const double spin = body_axis(q, s).dot(L_world) * (inv_s - inv_t) * dt;
   double sn, cs;
   rigid_detail::sin_cos(0.5 * spin, sn, cs);
   Quat body(cs, 0, 0, 0);
   body.vec()[s] = sn;
-  return rigid_detail::renormalized(rigid_detail::rotation_quat(L_world * (dt / i_t)) * q * body);
+  return rigid_detail::renormalized(rigid_detail::rotation_quat(L_world * (dt * inv_t)) * q * body);
 }
 
 /// omega = R I^-1 R^T L for an axisymmetric body whose symmetry axis is `axis` (world, unit):
-/// I^-1 = 1/I_t + (1/I_s - 1/I_t) axis axis^T, no frame rotations needed.
-inline Vec3 axisymmetric_angular_velocity(const Vec3& axis, const Vec3& L_world, double i_s, double i_t) {
-  return L_world / i_t + ((1.0 / i_s - 1.0 / i_t) * axis.dot(L_world)) * axis;
+/// I^-1 = 1/I_t + (1/I_s - 1/I_t) axis axis^T, no frame rotations needed. inv_s = 1/I_s,
+/// inv_t = 1/I_t.
+DEM_ALWAYS_INLINE Vec3 axisymmetric_angular_velocity(const Vec3& axis, const Vec3& L_world, double inv_s,
+                                                     double inv_t) {
+  return L_world * inv_t + ((inv_s - inv_t) * axis.dot(L_world)) * axis;
 }
 
 /// Advances orientation q (body->world) over dt with the world angular momentum L held fixed
@@ -150,7 +153,7 @@ inline Quat rotate_free(const Quat& q, const Vec3& L_world, const Vec3& principa
   const bool eq12 = equal_moments(m.y(), m.z()), eq02 = equal_moments(m.x(), m.z());
   if (eq12 || eq02 || equal_moments(m.x(), m.y())) {
     const int s = eq12 ? 0 : (eq02 ? 1 : 2);
-    return rotate_axisymmetric(q, L_world, s, m[s], 0.5 * (m.sum() - m[s]), dt);
+    return rotate_axisymmetric(q, L_world, s, 1 / m[s], 2 / (m.sum() - m[s]), dt);
   }
   return rotate_free_splitting(q, L_world, principal_inertia, dt);
 }

@@ -85,6 +85,8 @@ Index World::add_body(Index template_id, const Vec3& position, const Quat& orien
                                      (t.principal_inertia.cwiseProduct(q.conjugate() * angular_velocity)));
   bodies_.mass.push_back(t.mass);
   bodies_.principal_inertia.push_back(t.principal_inertia);
+  bodies_.inverse_mass.push_back(1 / t.mass);
+  bodies_.inverse_inertia.push_back(t.principal_inertia.cwiseInverse());
   bodies_.id.push_back(b);
   bodies_.template_id.push_back(template_id);
   bodies_.angular_velocity.push_back(angular_velocity);
@@ -130,21 +132,29 @@ std::size_t World::add_wall(Wall w) {
 Vec3 World::body_angular_velocity(std::size_t b) const {
   const RotationKind kind = bodies_.rotation_kind[b];
   if (kind == RotationKind::centred_sphere)
-    return bodies_.angular_momentum[b] / bodies_.principal_inertia[b].x();
+    return bodies_.angular_momentum[b] * bodies_.inverse_inertia[b].x();
   if (kind != RotationKind::general) {
     const int s = axial_index(kind);
-    const Vec3& m = bodies_.principal_inertia[b];
-    return axisymmetric_angular_velocity(body_axis(bodies_.orientation[b], s), bodies_.angular_momentum[b],
-                                         m[s], m[(s + 1) % 3]);
+    return axial_angular_velocity(b, s, body_axis(bodies_.orientation[b], s));
   }
   return angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
 }
 
+Vec3 World::axial_angular_velocity(std::size_t b, int s, const Vec3& axis) const {
+  const Vec3& inv = bodies_.inverse_inertia[b];
+  return axisymmetric_angular_velocity(axis, bodies_.angular_momentum[b], inv[s], inv[(s + 1) % 3]);
+}
+
 void World::update_spheres(std::size_t b) {
+  const RotationKind kind = bodies_.rotation_kind[b];
+  if (kind != RotationKind::centred_sphere && kind != RotationKind::general) {
+    const int k = axial_index(kind);
+    update_axial_spheres(b, k, body_axis(bodies_.orientation[b], k));
+    return;
+  }
   const Vec3& x = bodies_.position[b];
   const Vec3& v = bodies_.velocity[b];
   const Vec3& w = bodies_.angular_velocity[b];
-  const RotationKind kind = bodies_.rotation_kind[b];
   if (kind == RotationKind::centred_sphere) {
     const Index s = bodies_.first_sphere[b];
     spheres_.position[s] = x;
@@ -152,20 +162,21 @@ void World::update_spheres(std::size_t b) {
     spheres_.omega[s] = w;
     return;
   }
-  if (kind != RotationKind::general) {
-    const int k = axial_index(kind);
-    const Vec3 axis = body_axis(bodies_.orientation[b], k);
-    for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
-      const Vec3 arm = spheres_.offset[s][k] * axis;
-      spheres_.position[s] = x + arm;
-      spheres_.velocity[s] = v + w.cross(arm);
-      spheres_.omega[s] = w;
-    }
-    return;
-  }
   const Quat& q = bodies_.orientation[b];
   for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
     const Vec3 arm = q * spheres_.offset[s];
+    spheres_.position[s] = x + arm;
+    spheres_.velocity[s] = v + w.cross(arm);
+    spheres_.omega[s] = w;
+  }
+}
+
+void World::update_axial_spheres(std::size_t b, int k, const Vec3& axis) {
+  const Vec3& x = bodies_.position[b];
+  const Vec3& v = bodies_.velocity[b];
+  const Vec3& w = bodies_.angular_velocity[b];
+  for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
+    const Vec3 arm = spheres_.offset[s][k] * axis;
     spheres_.position[s] = x + arm;
     spheres_.velocity[s] = v + w.cross(arm);
     spheres_.omega[s] = w;
@@ -301,6 +312,8 @@ void World::reorder_bodies() {
   permute(b.angular_momentum, order);
   permute(b.mass, order);
   permute(b.principal_inertia, order);
+  permute(b.inverse_mass, order);
+  permute(b.inverse_inertia, order);
   permute(b.id, order);
   permute(b.template_id, order);
   permute(b.rotation_kind, order);
@@ -347,19 +360,23 @@ void World::step() {
 #pragma omp parallel for if (nb > parallel_threshold) schedule(static)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
-    bodies_.velocity[b] += (half / bodies_.mass[b]) * bodies_.force[b];
+    bodies_.velocity[b] += (half * bodies_.inverse_mass[b]) * bodies_.force[b];
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
     bodies_.position[b] += dt * bodies_.velocity[b];
     const RotationKind kind = bodies_.rotation_kind[b];
     if (kind == RotationKind::axial_x || kind == RotationKind::axial_y || kind == RotationKind::axial_z) {
+      // The new symmetry axis once, for both omega and the sphere positions.
       const int k = axial_index(kind);
-      const Vec3& m = bodies_.principal_inertia[b];
+      const Vec3& inv = bodies_.inverse_inertia[b];
       bodies_.orientation[b] = rotate_axisymmetric(bodies_.orientation[b], bodies_.angular_momentum[b], k,
-                                                   m[k], m[(k + 1) % 3], dt);
-    } else {
-      bodies_.orientation[b] =
-          rotate_free(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b], dt);
+                                                   inv[k], inv[(k + 1) % 3], dt);
+      const Vec3 axis = body_axis(bodies_.orientation[b], k);
+      bodies_.angular_velocity[b] = axial_angular_velocity(b, k, axis);
+      update_axial_spheres(b, k, axis);
+      continue;
     }
+    bodies_.orientation[b] =
+        rotate_free(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b], dt);
     bodies_.angular_velocity[b] = body_angular_velocity(b);
     update_spheres(b);
   }
@@ -376,7 +393,7 @@ void World::step() {
 #pragma omp parallel for if (nb > parallel_threshold) schedule(static)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
-    bodies_.velocity[b] += (half / bodies_.mass[b]) * bodies_.force[b];
+    bodies_.velocity[b] += (half * bodies_.inverse_mass[b]) * bodies_.force[b];
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
     bodies_.angular_velocity[b] = body_angular_velocity(b);
   }
@@ -416,6 +433,8 @@ World World::restore(ContactModel model, WorldState s) {
     const BodyTemplate& t = w.templates_[b.template_id[k]];
     o.mass.push_back(t.mass);
     o.principal_inertia.push_back(t.principal_inertia);
+    o.inverse_mass.push_back(1 / t.mass);
+    o.inverse_inertia.push_back(t.principal_inertia.cwiseInverse());
     o.rotation_kind.push_back(rotation_kind(t));
     for (const auto& cs : t.spheres) {
       sp.body.push_back(static_cast<Index>(k));

@@ -131,6 +131,9 @@ private:
   void compute_forces(double dt);
   void update_spheres(std::size_t body);
   Vec3 body_angular_velocity(std::size_t body) const;
+  // The axisymmetric fast path, given the body's symmetry axis k in world coordinates.
+  Vec3 axial_angular_velocity(std::size_t body, int k, const Vec3& axis) const;
+  void update_axial_spheres(std::size_t body, int k, const Vec3& axis);
   void guard_time_step(double relative_overlap) const;
   void guard_overlaps() const;
 

@@ -7,6 +7,7 @@
 #include "calibration/cli/commands.hpp"
 #include "dem/contact/material.hpp"
 #include "dem/insertion.hpp"
+#include "dem/io/checkpoint.hpp"
 #include "dem/settle.hpp"
 #include "dem/world.hpp"
 
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <omp.h>
 #include <string>
 #include <sys/resource.h>
@@ -66,6 +68,12 @@ ContactModel model_for(const Workload& w) {
   return {EepaLaw{EepaDampedNormal{EepaNormal(p), {}}, tangential}, {table2_sliding, table2_rolling}};
 }
 
+/// The 40 mm mould at 20,000 spheres; other sizes scale the diameter with N^(1/3) so the bed
+/// keeps its shape.
+double mould_radius_for(const Workload& w) {
+  return 0.020 * std::cbrt(static_cast<double>(w.spheres) / 20000.0);
+}
+
 struct Bed {
   World world;
   double mould_radius;
@@ -76,9 +84,7 @@ struct Bed {
 Bed make_bed(const Workload& w) {
   const bool pairs = w.name == 'B';
   const std::size_t bodies = pairs ? w.spheres / 2 : w.spheres;
-  // The 40 mm mould at 20,000 spheres; other sizes scale the diameter with N^(1/3) so the
-  // bed keeps its shape.
-  const double mould_radius = 0.020 * std::cbrt(static_cast<double>(w.spheres) / 20000.0);
+  const double mould_radius = mould_radius_for(w);
   WorldSettings settings;
   settings.time_step = pairs ? table2_time_step : 1e-5; // Hertz settles with a larger, still safe, step
   settings.domain_min = Vec3(-2 * mould_radius, -2 * mould_radius, -0.05);
@@ -167,8 +173,34 @@ std::vector<int> thread_counts(const std::string& text) {
   return out;
 }
 
+/// What identifies a settled bed: a saved bed is reused only for the same workload.
+std::string bed_identity(const Workload& w) {
+  return std::string("{\"workload\": \"") + w.name + "\", \"spheres\": " + std::to_string(w.spheres) +
+         ", \"surface_energy\": " + std::to_string(w.surface_energy) + "}";
+}
+
+/// The settled bed: read from `path` when it holds this workload's bed, else poured, settled and
+/// (with a path) saved there, so that repeated benchmarks and profiles skip the pour.
+Bed settled_bed(const Workload& w, const std::string& path) {
+  if (!path.empty() && std::filesystem::exists(path)) {
+    auto r = io::load_checkpoint(path, model_for(w));
+    if (r.run_config_json != bed_identity(w))
+      throw InputError("--bed", "'" + path + "' holds the bed of " + r.run_config_json + ", not of " +
+                                    bed_identity(w) + ": remove it or name another file");
+    std::printf("settled bed read from %s (%zu spheres)\n", path.c_str(), r.world.spheres().size());
+    return {std::move(r.world), mould_radius_for(w)};
+  }
+  Bed bed = make_bed(w);
+  if (!path.empty()) {
+    io::save_checkpoint(bed.world, path, bed_identity(w));
+    std::printf("settled bed saved to %s\n", path.c_str());
+  }
+  return bed;
+}
+
 int bench(const Args& args) {
-  const auto a = parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat"});
+  const auto a =
+      parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat", "bed"});
   const std::string wl = a.get("workload", "A");
   if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
   const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
@@ -178,7 +210,7 @@ int bench(const Args& args) {
                    a.number("surface-energy", 8.0)};
   omp_set_num_threads(*std::max_element(threads.begin(), threads.end())); // the untimed settle
 
-  Bed bed = make_bed(w);
+  Bed bed = settled_bed(w, a.get("bed", ""));
   World& world = bed.world;
   world.set_time_step(table2_time_step);
   double top = 0;

@@ -25,8 +25,10 @@ template <class H> struct NormalStage {
   H history;
 };
 
-inline NormalStage<HertzNormal::History> evaluate_normal(const HertzNormal& m, const ContactGeometry& g,
-                                                         double overlap_rate, const HertzNormal::History&) {
+DEM_ALWAYS_INLINE NormalStage<HertzNormal::History> evaluate_normal(const HertzNormal& m,
+                                                                    const ContactGeometry& g,
+                                                                    double overlap_rate,
+                                                                    const HertzNormal::History&) {
   return {m.evaluate(g, overlap_rate), {}};
 }
 inline double peak_stiffness(const HertzNormal& m, const ContactGeometry& g) {
@@ -40,8 +42,9 @@ struct EepaDampedNormal {
   using History = EepaHistory;
 };
 
-inline NormalStage<EepaHistory> evaluate_normal(const EepaDampedNormal& m, const ContactGeometry& g,
-                                                double overlap_rate, const EepaHistory& h) {
+DEM_ALWAYS_INLINE NormalStage<EepaHistory> evaluate_normal(const EepaDampedNormal& m,
+                                                           const ContactGeometry& g, double overlap_rate,
+                                                           const EepaHistory& h) {
   auto r = m.model.evaluate(g, h);
   if (m.damping.active() && r.branch != EepaBranch::separated)
     r.normal.force += m.damping.coefficient(r.normal.stiffness, g.effective_mass) * overlap_rate;
@@ -90,9 +93,9 @@ template <class Normal> struct ContactLaw {
 
   /// n: unit normal from body 1 to body 2. relative_velocity: v1 - v2 at the contact point.
   /// relative_omega: omega1 - omega2. dt: time step (s), for the incremental spring.
-  Result evaluate(const ContactGeometry& g, const Vec3& n, const Vec3& relative_velocity,
-                  const Vec3& relative_omega, const FrictionCoefficients& mu, double dt,
-                  const History& h) const {
+  DEM_ALWAYS_INLINE Result evaluate(const ContactGeometry& g, const Vec3& n, const Vec3& relative_velocity,
+                                    const Vec3& relative_omega, const FrictionCoefficients& mu, double dt,
+                                    const History& h) const {
     const double approach_speed = relative_velocity.dot(n); // = d(overlap)/dt
     const auto ns = evaluate_normal(normal, g, approach_speed, h.normal);
     const Vec3 vt = relative_velocity - approach_speed * n;

@@ -91,7 +91,7 @@ public:
   /// continuous across branch switches and >= 0 while in contact. normal.stiffness is n k2 d^(n-1)
   /// on the adhesive branch, not the branch's own tangent: it feeds damping and time-step
   /// estimates, which need the stiffest physically relevant value.
-  Result evaluate(const ContactGeometry& g, const EepaHistory& h) const {
+  DEM_ALWAYS_INLINE Result evaluate(const ContactGeometry& g, const EepaHistory& h) const {
     const double d = g.overlap;
     if (!(d > 0)) return {{0, 0, 0}, EepaHistory{}, EepaBranch::separated}; // the next contact starts virgin
     const double d_pow_n_1 = pow_n_minus_1(d);

@@ -21,7 +21,7 @@ struct HertzNormal {
   };
 
   /// overlap_rate: d(overlap)/dt (m/s), positive when approaching.
-  NormalForce evaluate(const ContactGeometry& g, double overlap_rate) const {
+  DEM_ALWAYS_INLINE NormalForce evaluate(const ContactGeometry& g, double overlap_rate) const {
     const double root = std::sqrt(g.effective_radius * g.overlap);
     const double elastic = 4.0 / 3.0 * effective_youngs_modulus * root * g.overlap;
     const double stiffness = 2 * effective_youngs_modulus * root; // dF/d(overlap)

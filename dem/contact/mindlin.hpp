@@ -40,8 +40,9 @@ struct MindlinTangential {
 
   /// normal: unit normal from body 1 to body 2. tangential_velocity: velocity of body 1
   /// relative to body 2 at the contact point, in the contact plane (m/s). friction: mu_s.
-  Result evaluate(const ContactGeometry& g, const NormalForce& nf, const Vec3& normal,
-                  const Vec3& tangential_velocity, double friction, double dt, const History& h) const {
+  DEM_ALWAYS_INLINE Result evaluate(const ContactGeometry& g, const NormalForce& nf, const Vec3& normal,
+                                    const Vec3& tangential_velocity, double friction, double dt,
+                                    const History& h) const {
     // The contact plane turns with the bodies: bring the old spring into the current plane,
     // keeping its magnitude so that rotation alone neither creates nor destroys force.
     Vec3 spring = h.spring_force;

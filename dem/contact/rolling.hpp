@@ -8,8 +8,8 @@ namespace dem {
 struct RollingModelA {
   /// Torque on body 1 (N m). relative_omega = omega_1 - omega_2 (rad/s); rolling_radius R_r = R* (m);
   /// load: the normal load of the contact (N), the same one that sets the Coulomb limit.
-  static Vec3 torque(double rolling_friction, double rolling_radius, double load,
-                     const Vec3& relative_omega) {
+  DEM_ALWAYS_INLINE static Vec3 torque(double rolling_friction, double rolling_radius, double load,
+                                       const Vec3& relative_omega) {
     const double w2 = relative_omega.squaredNorm();
     if (rolling_friction == 0 || w2 == 0) return Vec3::Zero();
     return (-rolling_friction * rolling_radius * load / std::sqrt(w2)) * relative_omega;
