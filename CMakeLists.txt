@@ -21,6 +21,10 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(calidem_warnings INTERFACE)
 target_compile_options(calidem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
                                                   -Wno-restrict) # GCC 12 false positives in std::string
+# sqrt becomes one instruction instead of an instruction, a test and a library call that would set
+# errno for a negative argument (nothing here reads errno). Results are unchanged: sqrt is
+# correctly rounded either way.
+target_compile_options(calidem_warnings INTERFACE -fno-math-errno)
 if(CALIDEM_SANITIZE)
   # No recover: any report fails the test that triggered it.
   target_compile_options(calidem_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
