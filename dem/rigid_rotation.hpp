@@ -39,7 +39,7 @@ inline void sin_cos(double x, double& s, double& c) {
 }
 
 // Unit quaternion of the rotation vector phi (angle |phi| about phi / |phi|).
-inline Quat rotation_quat(const Vec3& phi) {
+DEM_ALWAYS_INLINE Quat rotation_quat(const Vec3& phi) {
   const double half = 0.5 * phi.norm();
   double s, c;
   sin_cos(half, s, c);

@@ -342,6 +342,12 @@ void World::compute_forces(double dt) {
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
     Vec3 f = bodies_.mass[b] * settings_.gravity, t = Vec3::Zero();
+    if (bodies_.rotation_kind[b] == RotationKind::centred_sphere) { // no arm, no moment of the force
+      const Index sphere = bodies_.first_sphere[b];
+      bodies_.force[b] = f + spheres_.force[sphere];
+      bodies_.torque[b] = spheres_.torque[sphere];
+      continue;
+    }
     const Vec3& x = bodies_.position[b];
     for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
       f += spheres_.force[s];
@@ -364,6 +370,18 @@ void World::step() {
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
     bodies_.position[b] += dt * bodies_.velocity[b];
     const RotationKind kind = bodies_.rotation_kind[b];
+    if (kind == RotationKind::centred_sphere) {
+      // omega = L / I is constant in the world frame: the exact flow is one rotation by omega dt.
+      const Vec3 omega = bodies_.angular_momentum[b] * bodies_.inverse_inertia[b].x();
+      bodies_.orientation[b] =
+          rigid_detail::renormalized(rigid_detail::rotation_quat(omega * dt) * bodies_.orientation[b]);
+      bodies_.angular_velocity[b] = omega;
+      const Index sphere = bodies_.first_sphere[b];
+      spheres_.position[sphere] = bodies_.position[b];
+      spheres_.velocity[sphere] = bodies_.velocity[b];
+      spheres_.omega[sphere] = omega;
+      continue;
+    }
     if (kind == RotationKind::axial_x || kind == RotationKind::axial_y || kind == RotationKind::axial_z) {
       // The new symmetry axis once, for both omega and the sphere positions.
       const int k = axial_index(kind);

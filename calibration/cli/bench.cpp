@@ -20,6 +20,7 @@
 #include <omp.h>
 #include <string>
 #include <sys/resource.h>
+#include <unistd.h>
 #include <vector>
 
 namespace calidem::cli {
@@ -50,6 +51,18 @@ double peak_memory_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0; // ru_maxrss is in KiB on Linux
+}
+
+/// Resident memory now (MB), from /proc/self/statm; 0 where that is not available.
+double resident_memory_mb() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  unsigned long size = 0, resident = 0;
+  const int got = std::fscanf(f, "%lu %lu", &size, &resident);
+  std::fclose(f);
+  return got == 2
+             ? static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0)
+             : 0;
 }
 
 ContactModel model_for(const Workload& w) {
@@ -130,11 +143,13 @@ struct TimedRun {
   double wall_s;
   double contacts_per_sphere;
   double platen_stress; // Pa
+  double resident_mb;   // resident memory at the end of the run
 };
 
-/// Compresses a copy of the settled bed for `steps` steps and times it.
-TimedRun timed_compression(const Bed& settled, std::uint64_t steps) {
-  World world = settled.world; // an independent branch, contact history included
+/// Compresses the settled bed for `steps` steps and times it: a copy of it, or (the last run)
+/// the bed itself, so that the peak memory of a single run is that of one bed.
+TimedRun timed_compression(Bed settled, std::uint64_t steps) {
+  World& world = settled.world;
   const auto t0 = std::chrono::steady_clock::now();
   double contacts_sum = 0;
   int samples = 0;
@@ -150,7 +165,8 @@ TimedRun timed_compression(const Bed& settled, std::uint64_t steps) {
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double area = pi * settled.mould_radius * settled.mould_radius;
-  return {wall_s, contacts_sum / samples, world.wall(settled.platen).load.force.z() / area};
+  return {wall_s, contacts_sum / samples, world.wall(settled.platen).load.force.z() / area,
+          resident_memory_mb()};
 }
 
 } // namespace
@@ -228,11 +244,13 @@ int bench(const Args& args) {
                 table2_time_step, t, repeat);
     std::vector<TimedRun> runs;
     for (long r = 0; r < repeat; ++r) {
-      runs.push_back(timed_compression(bed, steps));
+      const bool last = t == threads.back() && r + 1 == repeat;
+      runs.push_back(last ? timed_compression(std::move(bed), steps) : timed_compression(bed, steps));
       std::printf("  run %ld: %.3f s, %.3f million sphere-steps/s\n", r + 1, runs.back().wall_s,
                   n_spheres * static_cast<double>(steps) / runs.back().wall_s / 1e6);
       std::fflush(stdout);
     }
+    const double last_resident_mb = runs.back().resident_mb;
     std::sort(runs.begin(), runs.end(),
               [](const TimedRun& x, const TimedRun& y) { return x.wall_s < y.wall_s; });
     const TimedRun& median = runs[runs.size() / 2];
@@ -243,6 +261,8 @@ int bench(const Args& args) {
     std::printf("  mean contacts per sphere %.2f\n", median.contacts_per_sphere);
     std::printf("  top platen stress        %.3f kPa (at the end)\n", median.platen_stress / 1e3);
     std::printf("  peak memory              %.1f MB (whole process so far)\n", peak_memory_mb());
+    std::printf("  resident memory          %.1f MB (end of the last run%s)\n", last_resident_mb,
+                t == threads.back() ? ", which timed the bed itself: one bed" : ", a copy beside the bed");
     std::printf("  threads                  %d\n", t);
     std::fflush(stdout);
   }

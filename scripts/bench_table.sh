@@ -1,0 +1,27 @@
+#!/bin/sh
+# The figures of the README's Performance section: workloads A and B at 1 and 2 threads (median
+# of 5 runs each) and the scaling table of workload A over bed sizes. Settled beds are poured
+# once and kept in $BEDS (default runs/beds), so a rerun times the same beds and skips the pours.
+# Run it on a quiet machine: every other process running makes the figures lower bounds.
+#
+#   scripts/bench_table.sh [BUILD_DIR]          (default build)
+#   SIZES="5000 10000 20000 40000 80000 160000 320000" scripts/bench_table.sh
+set -eu
+build=${1:-build}
+calidem="$build/calibration/calidem"
+beds=${BEDS:-runs/beds}
+steps=${STEPS:-5000}
+sizes=${SIZES:-"5000 10000 20000 40000 80000"}
+mkdir -p "$beds"
+
+echo "== workloads A and B, 20,000 spheres, $steps steps, median of 5"
+for w in A B; do
+  "$calidem" bench --workload $w --spheres 20000 --steps "$steps" --threads 1,2 --repeat 5 \
+    --bed "$beds/$w-20000.h5"
+done
+
+echo "== scaling of workload A, 1 thread: about 1e8 sphere-steps per run, median of 3"
+for n in $sizes; do
+  "$calidem" bench --workload A --spheres "$n" --steps $((100000000 / n)) --threads 1 --repeat 3 \
+    --bed "$beds/A-$n.h5"
+done
