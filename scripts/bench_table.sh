@@ -11,7 +11,7 @@ build=${1:-build}
 calidem="$build/calibration/calidem"
 beds=${BEDS:-runs/beds}
 steps=${STEPS:-5000}
-sizes=${SIZES:-"5000 10000 20000 40000 80000"}
+sizes=${SIZES-"5000 10000 20000 40000 80000"} # SIZES="" skips the scaling table
 mkdir -p "$beds"
 
 echo "== workloads A and B, 20,000 spheres, $steps steps, median of 5"
