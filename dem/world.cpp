@@ -376,10 +376,7 @@ void World::step() {
       bodies_.orientation[b] =
           rigid_detail::renormalized(rigid_detail::rotation_quat(omega * dt) * bodies_.orientation[b]);
       bodies_.angular_velocity[b] = omega;
-      const Index sphere = bodies_.first_sphere[b];
-      spheres_.position[sphere] = bodies_.position[b];
-      spheres_.velocity[sphere] = bodies_.velocity[b];
-      spheres_.omega[sphere] = omega;
+      update_spheres(b);
       continue;
     }
     if (kind == RotationKind::axial_x || kind == RotationKind::axial_y || kind == RotationKind::axial_z) {
