@@ -23,6 +23,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace calidem::cli {
 
 namespace {
@@ -191,8 +193,9 @@ std::vector<int> thread_counts(const std::string& text) {
 
 /// What identifies a settled bed: a saved bed is reused only for the same workload.
 std::string bed_identity(const Workload& w) {
-  return std::string("{\"workload\": \"") + w.name + "\", \"spheres\": " + std::to_string(w.spheres) +
-         ", \"surface_energy\": " + std::to_string(w.surface_energy) + "}";
+  return nlohmann::json{
+      {"workload", std::string(1, w.name)}, {"spheres", w.spheres}, {"surface_energy", w.surface_energy}}
+      .dump();
 }
 
 /// The settled bed: read from `path` when it holds this workload's bed, else poured, settled and
