@@ -61,8 +61,15 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
       }
       return s;
     };
+    // A field added after a run was started is absent from its config.json; that run ran with
+    // the value that reproduces the behaviour from before the field existed.
+    const auto with_added_fields = [](nlohmann::json s) {
+      if (s.is_object() && s.contains("protocol") && !s["protocol"].contains("plateau_strain"))
+        s["protocol"]["plateau_strain"] = 0.0;
+      return s;
+    };
     if (theirs.value("test", "") != test ||
-        identity(theirs.value("spec", nlohmann::json())) != identity(mine["spec"]))
+        identity(with_added_fields(theirs.value("spec", nlohmann::json()))) != identity(mine["spec"]))
       throw dem::InputError(dir, "holds a run of another configuration (see its config.json); choose another "
                                  "output folder or delete this one to start afresh");
     return;

@@ -225,6 +225,8 @@ StageLog crush(Cell& cell, const TestSpec& spec, StageRunner& runner, Curve& cur
         if (result.peak_stress > 0 && q.top <= p.post_peak_fraction * result.peak_stress &&
             strain >= result.peak_strain + p.post_peak_strain)
           return "stress fell to " + dem::format_number(p.post_peak_fraction) + " of its peak";
+        if (p.plateau_strain > 0 && result.peak_stress > 0 && strain >= result.peak_strain + p.plateau_strain)
+          return "no new peak over a strain of " + dem::format_number(p.plateau_strain);
         if (strain >= p.max_crush_strain) return "strain limit " + dem::format_number(p.max_crush_strain);
         return "";
       },

@@ -56,7 +56,8 @@ struct CrushResult {
 };
 
 /// Unconfined compression at the crush speed until the stress has fallen to post_peak_fraction
-/// of its peak (and the strain passed the peak by post_peak_strain), or max_crush_strain.
+/// of its peak (and the strain passed the peak by post_peak_strain), or, with plateau_strain
+/// set, until the peak has held for that much strain, or max_crush_strain.
 StageLog crush(Cell& cell, const TestSpec& spec, StageRunner& runner, Curve& curve, CrushResult& result);
 
 } // namespace calidem::lab

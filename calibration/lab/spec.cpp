@@ -59,8 +59,8 @@ const std::array<Field<CellSpec>, 5>& CellSpec::fields() {
   return f;
 }
 
-const std::array<Field<ProtocolSpec>, 14>& ProtocolSpec::fields() {
-  static const std::array<Field<ProtocolSpec>, 14> f{{
+const std::array<Field<ProtocolSpec>, 15>& ProtocolSpec::fields() {
+  static const std::array<Field<ProtocolSpec>, 15> f{{
       {"time_step", "s", &ProtocolSpec::time_step, 0, 1e-2, true, 2.5e-6, "integration time step"},
       {"consolidation_speed", "m/s", &ProtocolSpec::consolidation_speed, 0, 10, true, 0.025,
        "top platen speed in confined loading and unloading"},
@@ -80,6 +80,9 @@ const std::array<Field<ProtocolSpec>, 14>& ProtocolSpec::fields() {
        "crushing ends when the stress has fallen to this fraction of its peak"},
       {"post_peak_strain", "1", &ProtocolSpec::post_peak_strain, 0, 1, false, 0.005,
        "and the strain is at least this much past the peak"},
+      {"plateau_strain", "1", &ProtocolSpec::plateau_strain, 0, 1, false, 0.0,
+       "crushing also ends when the stress has not risen above its peak over this much further strain "
+       "(0: off)"},
       {"max_crush_strain", "1", &ProtocolSpec::max_crush_strain, 0, 1, true, 0.08,
        "crushing ends at this strain in any case"},
       {"sample_interval", "s", &ProtocolSpec::sample_interval, 0, 1, true, 1e-3,
@@ -113,6 +116,10 @@ TestSpec reduced_fidelity() {
   // Chosen and validated by studies/fidelity.json (see the README, "Fidelity levels").
   s.scaling.coarse_grain = 1.5;
   s.scaling.speed_factor = 2;
+  // A ductile sample (high surface energy) stays near its peak for the rest of the stroke and
+  // would crush to max_crush_strain; the peak is what is measured, so 2 % of strain without a
+  // new peak is taken as clearly past it (about a third of the reduced test's cost at 23.5 J/m^2).
+  s.protocol.plateau_strain = 0.02;
   return s;
 }
 

@@ -66,11 +66,12 @@ struct ProtocolSpec {
   double consolidation_max_time = 5;     // s, per loading or unloading stage
   double post_peak_fraction = 0.8;       // 1, crushing ends when the stress has fallen to this x peak
   double post_peak_strain = 0.005;       // 1, ... and the strain is at least this past the peak
+  double plateau_strain = 0;             // 1, ... or when the peak has held this much strain (0: off)
   double max_crush_strain = 0.08;        // 1, crushing ends at this strain in any case
   double sample_interval = 1e-3;         // s, curves: stresses averaged over this interval (1 kHz)
   double trigger_interval = 1e-4;        // s, stress targets are checked on averages over this
   double max_specific_energy = 50;       // J/kg, kinetic energy above this is a blow-up (~10 m/s)
-  static const std::array<dem::Field<ProtocolSpec>, 14>& fields();
+  static const std::array<dem::Field<ProtocolSpec>, 15>& fields();
 };
 
 /// Coarse graining and loading-rate scaling of a fidelity level. With lengths scaled by s at

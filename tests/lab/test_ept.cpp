@@ -4,12 +4,15 @@
 #include "calibration/lab/cell.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/procedures.hpp"
+#include "dem/io/text_file.hpp"
 #include "tests/lab/lab_fixtures.hpp"
 #include "tests/temp_dir.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <doctest/doctest.h>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 using namespace calidem::lab;
@@ -123,6 +126,70 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     const auto third = run_ept(small_cell(8), quiet(copy));
     CHECK(third["flow_function"] == weak["flow_function"]);
   }
+}
+
+TEST_CASE("crushing with a plateau rule stops the same stroke once the peak has held") {
+  // A strongly adhesive sample is ductile: without the rule it crushes far past its peak.
+  TestSpec spec = small_cell(40);
+  spec.protocol.max_crush_strain = 0.15;
+  spec = spec.scaled();
+  Cell cell(spec);
+  StageRunner runner("test", spec.protocol, true);
+  fill_and_rest(cell, spec, runner);
+  Curve loading, unloading;
+  ConfinedState reached{};
+  confined_load(cell, spec, runner, 30e3, loading, reached);
+  confined_unload(cell, spec, runner, unloading);
+  remove_mould_and_relax(cell, spec, runner);
+  Cell copy = cell;
+
+  Curve without_rule, with_rule;
+  CrushResult a, b;
+  crush(cell, spec, runner, without_rule, a);
+  TestSpec ruled = spec;
+  ruled.protocol.plateau_strain = 0.02;
+  crush(copy, ruled, runner, with_rule, b);
+  CAPTURE(a.ended);
+  CAPTURE(b.ended);
+  REQUIRE(b.ended.find("no new peak") != std::string::npos);
+  REQUIRE(with_rule.size() < without_rule.size());
+  const double end_strain = (b.start_height - with_rule.back().platen_z) / b.start_height;
+  CHECK(end_strain >= b.peak_strain + 0.02);
+  CHECK(end_strain < b.peak_strain + 0.02 + 0.002);
+  // The shorter stroke is the start of the longer one and its peak is the peak of that start.
+  double prefix_peak = 0;
+  bool same = true;
+  for (std::size_t i = 0; i < with_rule.size(); ++i) {
+    same = same && with_rule[i].top == without_rule[i].top;
+    prefix_peak = std::max(prefix_peak, without_rule[i].top);
+  }
+  CHECK(same);
+  CHECK(b.peak_stress == prefix_peak);
+  // In this 150-particle cell the stress rises again later (a second peak 2 % higher at twice
+  // the strain), which is why the rule is on only in the reduced preset: on the recorded curves
+  // of the ~3,000-particle reduced and 10,000-particle full runs it kept every peak (README).
+  CHECK(b.peak_stress <= a.peak_stress);
+}
+
+TEST_CASE("a run folder started before the plateau rule existed resumes only where the rule is off") {
+  namespace fs = std::filesystem;
+  calidem::test::TempDir tmp;
+  TestSpec spec = small_cell(8);
+  spec.sigma_1 = {15e3};
+  const std::string dir = tmp.path("old");
+  const auto first = run_ept(spec, quiet(dir));
+  // Make the folder's config.json look as one written before the field was added.
+  auto config = dem::io::read_json_file(dir + "/config.json");
+  REQUIRE(config["spec"]["protocol"].contains("plateau_strain"));
+  config["spec"]["protocol"].erase("plateau_strain");
+  {
+    std::ofstream out(dir + "/config.json");
+    out << config.dump(2);
+  }
+  CHECK(run_ept(spec, quiet(dir))["flow_function"] == first["flow_function"]);
+  TestSpec ruled = spec;
+  ruled.protocol.plateau_strain = 0.02;
+  CHECK_THROWS_WITH(run_ept(ruled, quiet(dir)), doctest::Contains("another configuration"));
 }
 
 TEST_CASE("a stage that cannot reach its target fails naming the stage and time") {
