@@ -1,10 +1,12 @@
 #include "calibration/calib/calibrate.hpp"
 
+#include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/sha256.hpp"
 #include "calibration/calib/standin_model.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/hdf5_file.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -12,6 +14,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -87,10 +90,29 @@ ContactParameters parameters_at(const Study& s, const Problem& p, std::size_t mc
 /// exception into a generic failure, so the runner keeps the real cause and rethrows it.
 struct BudgetReached {};
 
+/// The budget of new evaluations, shared by problems that run at once.
+class Budget {
+public:
+  explicit Budget(long left) : left_(left) {}
+  /// Takes one evaluation from the budget; false when it is spent (a negative budget is unlimited).
+  bool take() {
+    const std::lock_guard<std::mutex> lock(m_);
+    if (left_ == 0) return false;
+    if (left_ > 0) --left_;
+    return true;
+  }
+
+private:
+  std::mutex m_;
+  long left_;
+};
+
 class Runner {
 public:
-  Runner(const Study& s, const Model& m, History& h, const Problem& p, long& budget, bool progress)
-      : study_(s), model_(m), history_(h), problem_(p), budget_(budget), progress_(progress),
+  /// `inner`: how the moisture contents of one evaluation share this problem's cores.
+  Runner(const Study& s, const Model& m, History& h, const Problem& p, Budget& budget, bool progress,
+         Concurrency inner)
+      : study_(s), model_(m), history_(h), problem_(p), budget_(budget), progress_(progress), inner_(inner),
         replay_(h.records(p.name)) {
     shape_.dimension = p.coordinates.size();
     for (const std::size_t mc : p.mcs) shape_.levels.push_back(s.moisture[mc].sigma_1.size());
@@ -112,34 +134,36 @@ public:
       all_.push_back(r);
       return all_.back();
     }
-    if (budget_ == 0) throw BudgetReached{};
+    if (!budget_.take()) throw BudgetReached{};
     const auto t0 = std::chrono::steady_clock::now();
     EvaluationRecord r;
     r.stage = stage;
     r.x = x;
     r.seed = seed;
-    for (std::size_t k = 0; k < problem_.mcs.size(); ++k) {
+    // The moisture contents of one evaluation are independent runs: at once, on this problem's cores.
+    const std::size_t n = problem_.mcs.size();
+    r.moisture.resize(n);
+    std::vector<std::string> errors(n);
+    run_concurrently(n, inner_, [&](std::size_t k) {
       const MoistureTarget& t = study_.moisture[problem_.mcs[k]];
-      MoistureRecord mr;
+      MoistureRecord& mr = r.moisture[k];
       mr.parameters = parameters_at(study_, problem_, problem_.mcs[k], x);
-      if (r.ok) {
-        try {
-          ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
-                        problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent)};
-          mr.outputs = model_.evaluate(in, seed);
-          mr.terms = compute_misfit(study_, t, mr.outputs).terms;
-        } catch (const std::exception& e) {
-          r.ok = false;
-          r.error = mc_name(t.mc_percent) + ": " + e.what();
-          mr.outputs = {};
-        } catch (...) {
-          r.ok = false;
-          r.error = mc_name(t.mc_percent) + ": unknown exception";
-          mr.outputs = {};
-        }
+      try {
+        ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
+                      problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent)};
+        mr.outputs = model_.evaluate(in, seed);
+        mr.terms = compute_misfit(study_, t, mr.outputs).terms;
+      } catch (const std::exception& e) {
+        errors[k] = mc_name(t.mc_percent) + ": " + e.what();
+      } catch (...) {
+        errors[k] = mc_name(t.mc_percent) + ": unknown exception";
       }
-      r.moisture.push_back(std::move(mr));
-    }
+    });
+    for (const auto& e : errors)
+      if (!e.empty() && r.ok) {
+        r.ok = false;
+        r.error = e; // the first moisture content that failed
+      }
     if (r.ok) {
       for (const auto& mr : r.moisture) {
         r.terms.flow_function += mr.terms.flow_function;
@@ -154,7 +178,6 @@ public:
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     history_.append(problem_.name, shape_, r);
     ++computed_;
-    if (budget_ > 0) --budget_;
     if (progress_)
       std::printf("  %s #%zu (%s): misfit %.6g%s  [%.1f s]\n", problem_.name.c_str(), index,
                   to_string(stage).c_str(), r.misfit, r.ok ? "" : (" FAILED: " + r.error).c_str(), r.wall_s);
@@ -253,8 +276,9 @@ private:
   const Model& model_;
   History& history_;
   const Problem& problem_;
-  long& budget_;
+  Budget& budget_;
   bool progress_;
+  Concurrency inner_;
   std::vector<EvaluationRecord> replay_;
   std::vector<EvaluationRecord> all_;
   ProblemShape shape_;
@@ -389,17 +413,43 @@ std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir) {
 CalibrationResult calibrate(const Study& s, const Model& model, const CalibrationOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   History history((std::filesystem::path(o.runs_dir) / "history.h5").string(), s.source.dump(2));
-  long budget = o.max_new_evaluations;
+  Budget budget(o.max_new_evaluations);
   CalibrationResult result;
   json problems = json::array(), moisture = json::array();
   const auto problems_def = make_problems(s);
-  for (const Problem& p : problems_def) {
-    Runner run(s, model, history, p, budget, o.progress);
+  // Independent problems run at once. NLopt's generator (CRS2, ISRES) is process-wide and
+  // seeded per stage, so studies that use one run their problems one after another.
+  // The DEM evaluations write HDF5 checkpoints, so they need a thread-safe HDF5 to overlap.
+  const bool random_search = s.global.algorithm == "CRS2" || s.global.algorithm == "ISRES";
+  const bool hdf5_ok = dem::io::hdf5_is_thread_safe();
+  const int cores =
+      o.cores > 0 ? o.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const Concurrency alone{1, s.threads > 0 ? s.threads : cores};
+  const Concurrency plan =
+      random_search || !hdf5_ok ? alone : plan_concurrency(problems_def.size(), cores, s.threads);
+  // A joint problem's moisture contents share the cores of its worker (the RNG is not involved).
+  std::size_t most_mcs = 1;
+  for (const Problem& p : problems_def) most_mcs = std::max(most_mcs, p.mcs.size());
+  const Concurrency inner = hdf5_ok ? plan_concurrency(most_mcs, std::max(1, cores / plan.workers), s.threads)
+                                    : Concurrency{1, plan.dem_threads};
+  struct Outcome {
+    json problem, moisture = json::array();
+    long computed = 0, replayed = 0;
+    bool budget_reached = false;
+  };
+  std::vector<Outcome> outcomes(problems_def.size());
+  run_concurrently(problems_def.size(), plan, [&](std::size_t k) {
+    const Problem& p = problems_def[k];
+    Outcome& out = outcomes[k];
+    Runner run(s, model, history, p, budget, o.progress, inner);
     std::vector<json> stages;
     std::vector<double> x(p.coordinates.size());
     for (std::size_t i = 0; i < x.size(); ++i) {
-      const FreeParameter& f = s.free[p.coordinates[i].parameter];
-      x[i] = f.start ? to_unit(f, *f.start) : 0.5;
+      const Coordinate& c = p.coordinates[i];
+      const FreeParameter& f = s.free[c.parameter];
+      const auto& per_mc = c.mc ? s.moisture[*c.mc].start : std::map<std::size_t, double>{};
+      const auto own = per_mc.find(c.parameter);
+      x[i] = own != per_mc.end() ? to_unit(f, own->second) : f.start ? to_unit(f, *f.start) : 0.5;
     }
     try {
       if (s.global.algorithm != "none") {
@@ -423,15 +473,23 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
         const std::vector<double> xb = run.all()[*b].x;
         for (int r = 1; r < s.replicates; ++r) run.evaluate(xb, Stage::replicate, s.seed + std::uint64_t(r));
       }
+      out.problem = problem_report(s, p, run, stages, out.moisture);
     } catch (const BudgetReached&) {
-      result.computed += run.computed();
-      result.replayed += run.replayed();
-      result.complete = false;
-      return result;
+      out.budget_reached = true;
     }
-    result.computed += run.computed();
-    result.replayed += run.replayed();
-    problems.push_back(problem_report(s, p, run, stages, moisture));
+    out.computed = run.computed();
+    out.replayed = run.replayed();
+  });
+  for (Outcome& out : outcomes) {
+    result.computed += out.computed;
+    result.replayed += out.replayed;
+    if (out.budget_reached) continue;
+    problems.push_back(std::move(out.problem));
+    for (auto& m : out.moisture) moisture.push_back(std::move(m));
+  }
+  if (std::any_of(outcomes.begin(), outcomes.end(), [](const Outcome& out) { return out.budget_reached; })) {
+    result.complete = false;
+    return result;
   }
   std::sort(moisture.begin(), moisture.end(), [](const json& a, const json& b) {
     return a["mc_percent"].get<double>() < b["mc_percent"].get<double>();
@@ -461,6 +519,10 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
       {"fidelity", s.model == "lab" ? json(s.fidelity) : json(nullptr)},
       {"provenance", lab::provenance()},
       {"cores", std::thread::hardware_concurrency()},
+      {"concurrency",
+       {{"problems_at_once", plan.workers},
+        {"moisture_contents_at_once", inner.workers},
+        {"dem_threads_each", inner.dem_threads}}},
       {"units", "stresses kPa, densities kg/m3, K0 dimensionless; parameters SI with the unit in the name"},
       {"misfit", misfit},
       {"misfit_terms", total.to_json()},

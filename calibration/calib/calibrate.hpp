@@ -27,6 +27,7 @@ struct CalibrationOptions {
   std::string runs_dir;          // history.h5 here, and the lab model's evaluation folders
   long max_new_evaluations = -1; // stop after this many newly computed evaluations (-1: no limit)
   bool progress = false;         // a line per computed evaluation on stdout
+  int cores = 0;                 // cores to use for problems run at once (0: all of the machine's)
 };
 
 struct CalibrationResult {

@@ -225,11 +225,13 @@ History::History(const std::string& path, const std::string& study_json) : path_
 }
 
 std::vector<EvaluationRecord> History::records(const std::string& problem) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
   const auto it = loaded_.find(problem);
   return it == loaded_.end() ? std::vector<EvaluationRecord>{} : it->second;
 }
 
 void History::append(const std::string& problem, const ProblemShape& shape, const EvaluationRecord& r) {
+  const std::lock_guard<std::mutex> lock(mutex_);
   // Opened per evaluation: between evaluations the file is closed and complete on disk.
   Hdf5File f = Hdf5File::open(path_, true);
   Hdf5Group root = f.root();

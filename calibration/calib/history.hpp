@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,7 @@ public:
 private:
   std::string path_;
   std::map<std::string, std::vector<EvaluationRecord>> loaded_; // what the file held when opened
+  mutable std::mutex mutex_; // problems run at once append from several threads (HDF5 is not thread-safe)
 };
 
 } // namespace calidem::calib

@@ -48,6 +48,14 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   const std::string dir =
       (std::filesystem::path(folder_) / ("eval_" + sha256_hex(keyed.dump()).substr(0, 16))).string();
   const lab::TestSpec spec = lab::parse_test_spec(j, "lab model spec");
+  std::shared_ptr<std::mutex> folder_lock;
+  {
+    const std::lock_guard<std::mutex> lock(locks_mutex_);
+    auto& l = folder_locks_[dir];
+    if (!l) l = std::make_shared<std::mutex>();
+    folder_lock = l;
+  }
+  const std::lock_guard<std::mutex> in_folder(*folder_lock);
   lab::RunOptions options;
   options.output_dir = dir;
   options.quiet = true;

@@ -7,6 +7,9 @@
 // read back instead of rerun.
 #include "calibration/calib/model.hpp"
 
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -29,6 +32,10 @@ private:
   nlohmann::json test_spec_;
   int threads_;
   std::string folder_;
+  // Problems run at once may ask for the same spec at the same time (DIRECT's first point is
+  // the box centre for every moisture content): one runs it, the other then reads it back.
+  mutable std::mutex locks_mutex_;
+  mutable std::map<std::string, std::shared_ptr<std::mutex>> folder_locks_;
 };
 
 } // namespace calidem::calib

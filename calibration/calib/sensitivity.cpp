@@ -51,7 +51,25 @@ double spearman(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
 }
 
+namespace {
+BatchFunction one_by_one(const VectorFunction& f) {
+  return [&f](const std::vector<std::vector<double>>& points) {
+    std::vector<std::vector<double>> y;
+    for (const auto& x : points) y.push_back(f(x));
+    return y;
+  };
+}
+} // namespace
+
 MorrisResult morris(const VectorFunction& f, std::size_t k, const MorrisSettings& s) {
+  return morris(one_by_one(f), k, s);
+}
+
+LhsResult latin_hypercube(const VectorFunction& f, std::size_t k, const LhsSettings& s) {
+  return latin_hypercube(one_by_one(f), k, s);
+}
+
+MorrisResult morris(const BatchFunction& f, std::size_t k, const MorrisSettings& s) {
   if (k == 0 || s.trajectories < 2 || s.levels < 2 || s.levels % 2 != 0)
     throw std::invalid_argument(
         "morris: needs parameters, >= 2 trajectories and an even number of levels >= 2");
@@ -62,26 +80,37 @@ MorrisResult morris(const VectorFunction& f, std::size_t k, const MorrisSettings
   std::vector<double> base_levels;
   for (int i = 0; i < s.levels; ++i)
     if (i / (p - 1) + delta <= 1 + 1e-12) base_levels.push_back(i / (p - 1));
-  std::vector<std::vector<std::vector<double>>> effects; // [output][parameter][trajectory]
-  MorrisResult res;
+  // The whole design first (it does not depend on the outputs), then one batch evaluation.
+  std::vector<std::vector<double>> points;
+  std::vector<std::vector<std::size_t>> orders;
   for (int t = 0; t < s.trajectories; ++t) {
     std::vector<double> x(k);
     for (auto& xi : x) xi = base_levels[below(gen, base_levels.size())];
     std::vector<std::size_t> order(k);
     std::iota(order.begin(), order.end(), 0);
     for (std::size_t i = k; i > 1; --i) std::swap(order[i - 1], order[below(gen, i)]);
-    std::vector<double> y = f(x);
-    ++res.evaluations;
-    if (effects.empty()) effects.assign(y.size(), std::vector<std::vector<double>>(k));
+    points.push_back(x);
     for (const std::size_t i : order) {
-      std::vector<double> x2 = x;
-      x2[i] += delta;
-      const std::vector<double> y2 = f(x2);
-      ++res.evaluations;
+      x[i] += delta;
+      points.push_back(x);
+    }
+    orders.push_back(order);
+  }
+  const std::vector<std::vector<double>> ys = f(points);
+  if (ys.size() != points.size())
+    throw std::runtime_error("morris: the model returned the wrong number of results");
+  std::vector<std::vector<std::vector<double>>> effects(
+      ys.front().size(), std::vector<std::vector<double>>(k)); // [output][parameter][trajectory]
+  MorrisResult res;
+  res.evaluations = static_cast<int>(points.size());
+  for (std::size_t t = 0; t < orders.size(); ++t) {
+    const std::size_t first = t * (k + 1);
+    for (std::size_t step = 0; step < k; ++step) {
+      const std::vector<double>& y = ys[first + step];
+      const std::vector<double>& y2 = ys[first + step + 1];
       if (y2.size() != y.size()) throw std::runtime_error("morris: the number of outputs changed");
-      for (std::size_t o = 0; o < y.size(); ++o) effects[o][i].push_back((y2[o] - y[o]) / delta);
-      x = x2;
-      y = y2;
+      for (std::size_t o = 0; o < y.size(); ++o)
+        effects[o][orders[t][step]].push_back((y2[o] - y[o]) / delta);
     }
   }
   for (const auto& per_output : effects) {
@@ -103,7 +132,7 @@ MorrisResult morris(const VectorFunction& f, std::size_t k, const MorrisSettings
   return res;
 }
 
-LhsResult latin_hypercube(const VectorFunction& f, std::size_t k, const LhsSettings& s) {
+LhsResult latin_hypercube(const BatchFunction& f, std::size_t k, const LhsSettings& s) {
   if (k == 0 || s.samples < 3)
     throw std::invalid_argument("latin_hypercube: needs parameters and >= 3 samples");
   std::mt19937_64 gen(s.seed);
@@ -116,7 +145,9 @@ LhsResult latin_hypercube(const VectorFunction& f, std::size_t k, const LhsSetti
     for (std::size_t i = n; i > 1; --i) std::swap(perm[i - 1], perm[below(gen, i)]);
     for (std::size_t i = 0; i < n; ++i) r.x[i][j] = (double(perm[i]) + unit(gen)) / double(n);
   }
-  for (const auto& x : r.x) r.y.push_back(f(x));
+  r.y = f(r.x);
+  if (r.y.size() != r.x.size())
+    throw std::runtime_error("latin_hypercube: the model returned the wrong number of results");
   const std::size_t m = r.y.front().size();
   for (std::size_t o = 0; o < m; ++o) {
     std::vector<double> yo;

@@ -16,6 +16,10 @@ namespace calidem::calib {
 
 /// Model outputs at a point of the unit box (the same number of outputs at every point).
 using VectorFunction = std::function<std::vector<double>(const std::vector<double>& unit_x)>;
+/// Outputs at many points at once (the designs do not depend on the outputs, so a model can
+/// evaluate a whole design concurrently); result i belongs to point i.
+using BatchFunction =
+    std::function<std::vector<std::vector<double>>(const std::vector<std::vector<double>>& unit_points)>;
 
 struct MorrisSettings {
   int trajectories = 10;
@@ -29,6 +33,7 @@ struct MorrisResult {
   int evaluations = 0;
 };
 
+MorrisResult morris(const BatchFunction& f, std::size_t parameters, const MorrisSettings& s);
 MorrisResult morris(const VectorFunction& f, std::size_t parameters, const MorrisSettings& s);
 
 struct LhsSettings {
@@ -42,6 +47,7 @@ struct LhsResult {
   std::vector<std::vector<double>> spearman; // [output][parameter]
 };
 
+LhsResult latin_hypercube(const BatchFunction& f, std::size_t parameters, const LhsSettings& s);
 LhsResult latin_hypercube(const VectorFunction& f, std::size_t parameters, const LhsSettings& s);
 
 /// Spearman rank correlation (average ranks for ties); 0 if either is constant.

@@ -1,14 +1,17 @@
 #include "calibration/calib/sensitivity_study.hpp"
 
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/sha256.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/hdf5_file.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <thread>
 
 namespace calidem::calib {
 
@@ -112,7 +115,7 @@ SensitivityStudy parse_sensitivity_study(const json& j, const std::string& file)
   return s;
 }
 
-json run_sensitivity(const SensitivityStudy& s, const Model& model) {
+json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores) {
   std::vector<std::string> names;
   const auto label = [](double s1) {
     char b[48];
@@ -124,8 +127,7 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model) {
   if (s.bulk_density)
     for (const double s1 : s.sigma_1) names.push_back("bulk_density_kg_m3" + label(s1));
   if (s.k0) names.push_back("k0" + label(s.k0_stress));
-  long count = 0;
-  const VectorFunction f = [&](const std::vector<double>& u) {
+  const auto f = [&](const std::vector<double>& u, std::size_t index) {
     ContactParameters c = s.fixed;
     for (int pass = 0; pass < 2; ++pass)
       for (std::size_t i = 0; i < s.parameters.size(); ++i)
@@ -134,7 +136,7 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model) {
     const bool lambda_free = std::any_of(s.parameters.begin(), s.parameters.end(),
                                          [](const FreeParameter& p) { return p.name == "lambda_p"; });
     if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
-    const ModelInput in{c, s.sigma_1, s.k0_stress, s.name + "_" + std::to_string(count++)};
+    const ModelInput in{c, s.sigma_1, s.k0_stress, s.name + "_" + std::to_string(index)};
     const ModelOutputs out = model.evaluate(in, s.seed);
     std::vector<double> y;
     if (s.sigma_u)
@@ -144,6 +146,17 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model) {
     if (s.k0) y.push_back(out.k0.value_or(std::nan("")));
     if (y.size() != names.size())
       throw std::runtime_error("sensitivity: the model returned the wrong number of outputs");
+    return y;
+  };
+  if (cores <= 0) cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::size_t evaluated = 0; // labels the points of successive designs
+  Concurrency used{1, 1};
+  const BatchFunction batch = [&](const std::vector<std::vector<double>>& points) {
+    std::vector<std::vector<double>> y(points.size());
+    used = dem::io::hdf5_is_thread_safe() ? plan_concurrency(points.size(), cores, s.threads)
+                                          : Concurrency{1, s.threads > 0 ? s.threads : cores};
+    run_concurrently(points.size(), used, [&](std::size_t i) { y[i] = f(points[i], evaluated + i); });
+    evaluated += points.size();
     return y;
   };
   json params = json::array();
@@ -161,7 +174,7 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model) {
       {"outputs", names},
       {"note", "effects are per whole bound range (unit box of the scaled parameters), in output units"}};
   if (s.morris) {
-    const MorrisResult m = morris(f, s.parameters.size(), *s.morris);
+    const MorrisResult m = morris(batch, s.parameters.size(), *s.morris);
     json per = json::object();
     for (std::size_t o = 0; o < names.size(); ++o) {
       json e = json::object();
@@ -177,7 +190,7 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model) {
                         {"effects", per}};
   }
   if (s.lhs) {
-    const LhsResult l = latin_hypercube(f, s.parameters.size(), *s.lhs);
+    const LhsResult l = latin_hypercube(batch, s.parameters.size(), *s.lhs);
     json per = json::object();
     for (std::size_t o = 0; o < names.size(); ++o) {
       json e = json::object();
@@ -190,6 +203,7 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model) {
                      {"x_unit_box", l.x},
                      {"y", l.y}};
   }
+  report["concurrency"] = {{"points_at_once", used.workers}, {"dem_threads_each", used.dem_threads}};
   return report;
 }
 

@@ -36,6 +36,8 @@ SensitivityStudy parse_sensitivity_study(const nlohmann::json& j, const std::str
 
 /// Runs the designs the study asks for and returns the report (mu*, sigma, Spearman per
 /// parameter and output). A failed evaluation stops the analysis (the designs need every point).
-nlohmann::json run_sensitivity(const SensitivityStudy& s, const Model& model);
+/// The points of a design are evaluated at once on up to `cores` cores (0: all), as
+/// calibration problems are (calib/concurrent.hpp); the result does not depend on it.
+nlohmann::json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores = 0);
 
 } // namespace calidem::calib

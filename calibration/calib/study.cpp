@@ -311,7 +311,9 @@ Study parse_study(const json& j, const std::string& file) {
   for (std::size_t i = 0; i < ms.size(); ++i) {
     const std::string at = file + ".moisture[" + std::to_string(i) + "]";
     const json& e = ms[i];
-    check_keys(e, at, {"mc_percent", "bulk_density_mc_percent", "k0_mc_percent", "k0_stress_kPa", "comment"});
+    check_keys(
+        e, at,
+        {"mc_percent", "bulk_density_mc_percent", "k0_mc_percent", "k0_stress_kPa", "start", "comment"});
     if (!e.contains("mc_percent")) throw InputError(at + ".mc_percent", "missing required field");
     MoistureTarget t;
     t.mc_percent = number_in(e["mc_percent"], at + ".mc_percent", 0, 100);
@@ -358,6 +360,19 @@ Study parse_study(const json& j, const std::string& file) {
       throw InputError(at + ".k0_stress_kPa", "the K0 stress must lie below the largest sigma_1 (" +
                                                   format_number(t.sigma_1.back() / 1e3) +
                                                   " kPa): the virtual EPT reads K on its loading path");
+    if (e.contains("start")) {
+      // Per-moisture starts: a local search from a known fit (one per moisture content).
+      const json& st = e["start"];
+      if (!st.is_object()) throw InputError(at + ".start", "must be an object {parameter: value in SI}");
+      for (const auto& [name, value] : st.items()) {
+        const std::string where = at + ".start." + name;
+        std::size_t k = 0;
+        while (k < s.free.size() && s.free[k].name != name) ++k;
+        if (k == s.free.size() || !s.free[k].per_moisture)
+          throw InputError(where, "not a free per-moisture parameter of this study");
+        t.start[k] = number_in(value, where, s.free[k].lower, s.free[k].upper);
+      }
+    }
     s.moisture.push_back(std::move(t));
   }
   return s;

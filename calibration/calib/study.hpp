@@ -9,6 +9,7 @@
 #include "dem/io/text_file.hpp"
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,8 +35,9 @@ struct MoistureTarget {
   std::vector<data::BulkDensityPoint> bulk_density;
   std::optional<double> k0_mc;
   std::optional<data::K0Measurement> k0;
-  std::vector<double> sigma_1; // Pa, where the model is evaluated (the flow function's sigma_1)
-  double k0_stress = 50e3;     // Pa
+  std::vector<double> sigma_1;         // Pa, where the model is evaluated (the flow function's sigma_1)
+  double k0_stress = 50e3;             // Pa
+  std::map<std::size_t, double> start; // index in Study::free -> SI start of a per-moisture parameter
 };
 
 struct SearchStage {

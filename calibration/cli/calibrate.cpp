@@ -14,13 +14,14 @@ namespace calidem::cli {
 
 int calibrate(const Args& args) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"runs", "reports", "max-evaluations", "progress"});
+  const auto a = parse_args(args, {"runs", "reports", "max-evaluations", "progress", "cores"});
   if (a.positional.size() != 1) throw dem::InputError("calidem calibrate", "expects one STUDY.json argument");
   const calib::Study study = calib::load_study(a.positional[0]);
   calib::CalibrationOptions o;
   o.runs_dir = a.get("runs", (fs::path("runs") / study.name).string());
   o.max_new_evaluations = a.integer("max-evaluations", -1, -1, 1000000000);
   o.progress = a.integer("progress", study.model == "lab" ? 1 : 0, 0, 1) == 1;
+  o.cores = static_cast<int>(a.integer("cores", 0, 0, 4096));
   const std::string out = a.get("reports", (fs::path("reports") / study.name).string());
   const auto model = calib::make_model(study, o.runs_dir);
   std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s)%s; history %s\n",

@@ -16,7 +16,7 @@ namespace calidem::cli {
 
 int sensitivity(const Args& args) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"runs", "reports"});
+  const auto a = parse_args(args, {"runs", "reports", "cores"});
   if (a.positional.size() != 1)
     throw dem::InputError("calidem sensitivity", "expects one STUDY.json argument");
   const std::string file = a.positional[0];
@@ -29,7 +29,7 @@ int sensitivity(const Args& args) {
         s.fidelity, s.test_spec, s.threads,
         (fs::path(a.get("runs", (fs::path("runs") / s.name).string())) / "evaluations").string(),
         file + ".test_spec");
-  auto r = calib::run_sensitivity(s, *model);
+  auto r = calib::run_sensitivity(s, *model, static_cast<int>(a.integer("cores", 0, 0, 4096)));
   std::string command = "calidem sensitivity";
   for (const auto& x : args) command += " " + x;
   r["command"] = command;

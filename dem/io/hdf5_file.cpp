@@ -8,6 +8,11 @@
 
 namespace dem::io {
 
+bool hdf5_is_thread_safe() {
+  hbool_t safe = 0;
+  return H5is_library_threadsafe(&safe) >= 0 && safe;
+}
+
 static_assert(std::is_same_v<hid_t, std::int64_t>, "detail::Id stores hid_t as int64_t (HDF5 >= 1.10)");
 static_assert(std::is_same_v<herr_t, int>, "detail::Id::Closer returns herr_t as int");
 

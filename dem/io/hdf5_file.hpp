@@ -31,6 +31,10 @@ private:
   std::string file_, object_;
 };
 
+/// Whether the HDF5 library serialises calls from several threads (Debian's build does): files
+/// may then be written from concurrent simulations, one file per thread.
+bool hdf5_is_thread_safe();
+
 /// Element types of numeric datasets (stored little-endian).
 enum class ElementType { float64, int32, int64 };
 

@@ -3,6 +3,7 @@
 // evaluation computed twice), failed evaluations (recorded with their error, penalised, the
 // search goes on), replicates, and a history cut off in the middle of an evaluation.
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/history.hpp"
 #include "dem/input_error.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -10,8 +11,13 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 using namespace calidem;
 using nlohmann::json;
@@ -89,6 +95,106 @@ TEST_CASE("per-moisture parameters only: one independent search per moisture con
   CHECK(fitted(r.report, 2, "surface_energy_J_m2") == doctest::Approx(truth.gamma_2).epsilon(0.01));
 }
 
+TEST_CASE("a local search starts each moisture content at its own start") {
+  // Records the surface energy of every call (the moisture contents of one evaluation may run
+  // concurrently, so the first evaluation is the first two calls in either order).
+  class Recording : public calib::Model {
+  public:
+    calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
+      {
+        const std::lock_guard<std::mutex> lock(m);
+        gammas.push_back(in.contact.surface_energy);
+      }
+      return inner.evaluate(in, seed);
+    }
+    std::string name() const override { return "recording stand-in"; }
+    mutable std::mutex m;
+    mutable std::vector<double> gammas;
+    calib::StandinModel inner;
+  };
+  test::TempDir dir;
+  const test::TruePoint truth;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
+  j["moisture"][0]["start"] = {{"surface_energy", 7.0}};
+  j["moisture"][1]["start"] = {{"surface_energy", 31.0}};
+  j["search"]["global"] = {{"algorithm", "none"}, {"max_evaluations", 0}};
+  j["search"]["local"]["max_evaluations"] = 5;
+  const Recording model;
+  const auto r = calib::calibrate(study_of(j, dir), model, {dir.path("runs"), -1, false});
+  REQUIRE(model.gammas.size() >= 2);
+  std::vector<double> first(model.gammas.begin(), model.gammas.begin() + 2);
+  std::sort(first.begin(), first.end());
+  CHECK(first[0] == doctest::Approx(7.0).epsilon(1e-12));
+  CHECK(first[1] == doctest::Approx(31.0).epsilon(1e-12));
+  CHECK(r.report["evaluations"].get<long>() == 5);
+}
+
+TEST_CASE("independent problems run at once and give the same result as one after another") {
+  // Counts the evaluations in flight; each sleeps a little so that overlapping ones meet.
+  class Overlap : public calib::Model {
+  public:
+    calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
+      const int now = ++in_flight;
+      int seen = most.load();
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      --in_flight;
+      return inner.evaluate(in, seed);
+    }
+    std::string name() const override { return "overlap-counting stand-in"; }
+    mutable std::atomic<int> in_flight{0}, most{0};
+    calib::StandinModel inner;
+  };
+  test::TempDir dir;
+  const test::TruePoint truth;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
+  j["parameters"] = json::array({j["parameters"][0]}); // surface energy only: one problem per MC
+  j["fixed"]["sliding_friction"] = truth.sliding_friction;
+  j["fixed"]["k1"] = truth.k1;
+  j["search"] = {{"global", {{"algorithm", "DIRECT_L"}, {"max_evaluations", 12}}},
+                 {"local", {{"algorithm", "SBPLX"}, {"max_evaluations", 10}, {"initial_step", 0.05}}}};
+  j["replicates"] = 2;
+  const auto study = study_of(j, dir);
+  const Overlap one, two;
+  const auto serial = calib::calibrate(study, one, {dir.path("serial"), -1, false, 1});
+  const auto parallel = calib::calibrate(study, two, {dir.path("parallel"), -1, false, 2});
+  REQUIRE(serial.complete);
+  REQUIRE(parallel.complete);
+  CHECK(one.most.load() == 1);
+  CHECK(two.most.load() == 2);
+  CHECK(parallel.report["concurrency"]["problems_at_once"] == 2);
+  CHECK(parallel.report["moisture"] == serial.report["moisture"]);
+  CHECK(parallel.report["misfit"] == serial.report["misfit"]);
+  CHECK(parallel.report["evaluations"] == serial.report["evaluations"]);
+
+  // In pieces that share one budget between the problems: nothing computed twice, same result.
+  long computed = 0;
+  int runs = 0;
+  calib::CalibrationResult r;
+  do {
+    r = calib::calibrate(study, two, {dir.path("pieces"), 7, false, 2});
+    computed += r.computed;
+    if (!r.complete) CHECK(r.computed == 7);
+  } while (!r.complete && ++runs < 100);
+  REQUIRE(r.complete);
+  CHECK(computed == serial.report["evaluations"].get<long>());
+  CHECK(r.report["moisture"] == serial.report["moisture"]);
+}
+
+TEST_CASE("plan_concurrency: workers and DEM threads for the cores") {
+  using calib::plan_concurrency;
+  CHECK(plan_concurrency(4, 2, 0).workers == 2); // 0 threads per evaluation: one core each
+  CHECK(plan_concurrency(4, 2, 0).dem_threads == 1);
+  CHECK(plan_concurrency(1, 2, 0).workers == 1); // one problem: all cores to its DEM
+  CHECK(plan_concurrency(1, 2, 0).dem_threads == 2);
+  CHECK(plan_concurrency(4, 16, 0).workers == 4);
+  CHECK(plan_concurrency(4, 16, 0).dem_threads == 4);
+  CHECK(plan_concurrency(5, 16, 2).workers == 5); // the study's threads per evaluation kept
+  CHECK(plan_concurrency(5, 16, 2).dem_threads == 2);
+  CHECK(plan_concurrency(5, 2, 4).workers == 1);
+}
+
 TEST_CASE("resume: an interrupted calibration continues from the history to the same result") {
   test::TempDir dir;
   json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
@@ -149,8 +255,8 @@ TEST_CASE("failed evaluations are recorded with their error and penalised and th
   const auto recs = h.records("joint");
   long in_history = 0, expected_calls = 0;
   for (const auto& e : recs) {
-    // A failure at the first moisture content skips the second.
-    expected_calls += e.ok || e.error.rfind("mc_2", 0) == 0 ? 2 : 1;
+    // Both moisture contents run (at once) even when one fails.
+    expected_calls += 2;
     if (!e.ok) {
       ++in_history;
       CHECK(e.misfit == study.failure_penalty);

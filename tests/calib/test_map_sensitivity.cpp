@@ -2,10 +2,14 @@
 // FIPS test vectors, and Morris / LHS on analytic functions with known sensitivities.
 #include "calibration/calib/map_fit.hpp"
 #include "calibration/calib/sensitivity.hpp"
+#include "calibration/calib/sensitivity_study.hpp"
 #include "calibration/calib/sha256.hpp"
+#include "calibration/calib/standin_model.hpp"
 #include "dem/input_error.hpp"
+#include "tests/temp_dir.hpp"
 
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <string>
@@ -90,4 +94,28 @@ TEST_CASE("lhs: stratified samples and Spearman correlations of a monotone funct
   CHECK(r.spearman[2][0] == 0);                   // a constant output correlates with nothing
   CHECK(std::abs(r.spearman[0][2]) < 0.4);        // independent sampling: weak spurious correlation
   CHECK(spearman({1, 2, 3, 4}, {10, 20, 20, 40}) == doctest::Approx(0.9486833).epsilon(1e-6));
+}
+
+TEST_CASE("a sensitivity study evaluates its design points at once with the same result") {
+  calidem::test::TempDir dir;
+  const nlohmann::json j = nlohmann::json::parse(R"({
+    "name": "sens", "model": "standin", "seed": 1, "sigma_1_kPa": [20, 60], "k0_stress_kPa": 10,
+    "outputs": ["sigma_u", "bulk_density", "k0"],
+    "parameters": [
+      {"name": "surface_energy", "unit": "J/m^2", "lower": 4, "upper": 30},
+      {"name": "sliding_friction", "unit": "1", "lower": 0.2, "upper": 1.0},
+      {"name": "k1", "unit": "N/m^1.5", "lower": 3e4, "upper": 3e5, "scale": "log"}
+    ],
+    "morris": {"trajectories": 4, "levels": 4, "seed": 3}, "lhs": {"samples": 9, "seed": 4}
+  })");
+  const std::string file = dir.write("sens.json", j.dump());
+  const SensitivityStudy s = parse_sensitivity_study(j, file);
+  const StandinModel model;
+  const auto one = run_sensitivity(s, model, 1);
+  const auto two = run_sensitivity(s, model, 2);
+  CHECK(one["concurrency"]["points_at_once"] == 1);
+  CHECK(two["concurrency"]["points_at_once"] == 2);
+  CHECK(two["morris"] == one["morris"]);
+  CHECK(two["lhs"] == one["lhs"]);
+  CHECK(one["morris"]["evaluations"] == 4 * (3 + 1));
 }

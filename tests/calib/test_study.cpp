@@ -72,6 +72,12 @@ TEST_CASE("bad study files fail with InputError naming the field") {
     j["moisture"][0]["bulk_density_mc_percent"] = 1.5;
     CHECK(error_where(j) == "study.json.moisture[0].bulk_density_mc_percent");
   }
+  SUBCASE("a per-moisture start of a shared parameter, or out of bounds") {
+    j["moisture"][0]["start"] = {{"sliding_friction", 0.5}};
+    CHECK(error_where(j) == "study.json.moisture[0].start.sliding_friction");
+    j["moisture"][0]["start"] = {{"surface_energy", 1000}};
+    CHECK(error_where(j) == "study.json.moisture[0].start.surface_energy");
+  }
   SUBCASE("wrong units") {
     j["parameters"][0]["unit"] = "mJ/m^2";
     CHECK(error_where(j) == "study.json.parameters[0].unit");
