@@ -191,6 +191,30 @@ def read_fidelity(r, fc, w):
     cost = r.get(fc, "cost", w, "dict")
     out["cost"] = {k: r.get(cost, k, f"{w}.cost", "number") for k in
                    ("wall_s", "reference_wall_s", "fraction_of_reference")}
+    # Reports before the particle-step cost was added lack it.
+    out["cost"]["particle_steps_fraction"] = r.get(cost, "particle_steps_fraction", f"{w}.cost", "number",
+                                                   optional=True)
+    return out
+
+
+def read_replicate_groups(r, groups):
+    out = []
+    for i, g in enumerate(groups or []):
+        w = f"replicate_groups[{i}]"
+        levels = []
+        for j, l in enumerate(r.get(g, "levels", w, "list")):
+            wl = f"{w}.levels[{j}]"
+            levels.append({k: r.get(l, k, wl, "number") for k in
+                           ("sigma_1_kPa", "sigma_u_mean_kPa", "sigma_u_sd_kPa", "sigma_u_relative_sd",
+                            "reference_sigma_u_kPa", "sigma_u_mean_deviation", "sigma_u_mean_deviation_in_sd",
+                            "bulk_density_mean_kg_m3", "bulk_density_sd_kg_m3", "reference_bulk_density_kg_m3",
+                            "bulk_density_mean_deviation")})
+        k0 = r.get(g, "k0", w, "dict", optional=True)
+        out.append({"reference": r.get(g, "reference", w, "str"),
+                    "cases": [str(x) for x in r.get(g, "cases", w, "list")],
+                    "levels": levels,
+                    "k0": {k: r.get(k0, k, f"{w}.k0", "number") for k in ("mean", "sd", "reference", "mean_deviation")}
+                    if k0 is not None else None})
     return out
 
 
@@ -208,6 +232,7 @@ def read_report(path):
     report["name"] = config.get("name") if isinstance(config.get("name"), str) else \
         os.path.splitext(os.path.basename(report["study"]))[0] or "study"
     planned = config.get("sigma_1_kPa") if isinstance(config.get("sigma_1_kPa"), list) else None
+    report["replicate_groups"] = read_replicate_groups(r, r.get(rep, "replicate_groups", "", "list", optional=True))
     cases = r.get(rep, "cases", "", "list")
     if not cases:
         r.fail("cases", "the report has no cases")
@@ -810,11 +835,31 @@ def write_summary(report, figures, warnings, folder):
                 lines += ["", f"Fidelity check against `{fc['reference']}`: {fc['note']}."]
             else:
                 extra = f", K₀ {pct(fc['k0']['deviation'])}" if "k0" in fc else ""
+                psf = fc["cost"].get("particle_steps_fraction")
                 lines += ["", f"Fidelity check against `{fc['reference']}`: max |deviation| σᵤ "
                               f"{100 * fc['max_abs_sigma_u_deviation']:.1f} %, bulk density "
                               f"{100 * fc['max_abs_bulk_density_deviation']:.1f} %{extra}; cost "
-                              f"{fc['cost']['fraction_of_reference']:.2f} of the reference "
+                              + (f"{psf:.3f} of the reference in particle-steps, " if psf is not None else "")
+                              + f"{fc['cost']['fraction_of_reference']:.3f} in wall time "
                               f"({fc['cost']['wall_s']:.1f} s against {fc['cost']['reference_wall_s']:.1f} s)."]
+    for g in report.get("replicate_groups", []):
+        lines += ["", f"## Replicates against `{g['reference']}`", "",
+                  f"Cases {', '.join('`' + c + '`' for c in g['cases'])}: the same test with other packing seeds. "
+                  "Their spread is the packing noise of this fidelity; the deviation of their mean from the "
+                  "reference is the fidelity's bias, to be judged against that noise.", ""]
+        lines.append(md_table(["σ₁ (kPa)", "σᵤ mean ± sd (kPa)", "sd / mean", "reference σᵤ (kPa)",
+                               "mean deviation", "in sd", "bulk density mean ± sd (kg/m³)", "reference (kg/m³)",
+                               "mean deviation"],
+                              [[f"{l['sigma_1_kPa']:g}", f"{l['sigma_u_mean_kPa']:.2f} ± {l['sigma_u_sd_kPa']:.2f}",
+                                pct(l["sigma_u_relative_sd"]), fix(l["reference_sigma_u_kPa"], 2),
+                                pct(l["sigma_u_mean_deviation"]), f"{l['sigma_u_mean_deviation_in_sd']:+.1f}",
+                                f"{l['bulk_density_mean_kg_m3']:.0f} ± {l['bulk_density_sd_kg_m3']:.0f}",
+                                fix(l["reference_bulk_density_kg_m3"], 0), pct(l["bulk_density_mean_deviation"])]
+                               for l in g["levels"]]))
+        if g["k0"]:
+            k = g["k0"]
+            lines += ["", f"K₀: mean {k['mean']:.3f} ± {k['sd']:.3f} against {k['reference']:.3f} "
+                          f"({pct(k['mean_deviation'])})."]
     if warnings:
         lines += ["", "Notes: " + " ".join(w + "." for w in warnings)]
     lines.append("")

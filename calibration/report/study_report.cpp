@@ -10,6 +10,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
+#include <vector>
 
 namespace calidem::report {
 
@@ -149,9 +151,100 @@ json compare_with_reference(const json& summary, const std::string& reference) {
     out["k0"] = {{"k0", k}, {"reference_k0", kr}, {"deviation", (k - kr) / kr}};
   }
   const double wall = summary["cost"]["wall_s"], wall_ref = ref["cost"]["wall_s"];
+  // Particle-steps do not depend on the machine or its load; wall time does (both are given).
   out["cost"] = {
       {"wall_s", wall}, {"reference_wall_s", wall_ref}, {"fraction_of_reference", wall / wall_ref}};
+  const auto number = [](const json& j, const char* a, const char* b = nullptr) {
+    const json& v = b ? j.value(a, json::object()).value(b, json()) : j.value(a, json());
+    return v.is_number() ? v.get<double>() : std::nan("");
+  };
+  const double steps = number(summary, "cost", "steps"), steps_ref = number(ref, "cost", "steps");
+  const double n = number(summary, "particles"), n_ref = number(ref, "particles");
+  if (std::isfinite(steps * n * steps_ref * n_ref)) {
+    out["cost"]["steps"] = steps;
+    out["cost"]["reference_steps"] = steps_ref;
+    out["cost"]["particles"] = n;
+    out["cost"]["reference_particles"] = n_ref;
+    out["cost"]["particle_steps_fraction"] = steps * n / (steps_ref * n_ref);
+  }
   return out;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (const double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double sample_sd(const std::vector<double>& v) {
+  const double m = mean(v);
+  double s = 0;
+  for (const double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+/// Cases whose configurations differ only in name and seed, compared with the same reference,
+/// are replicates: their mean and sample standard deviation per level, and how far the mean
+/// lies from the reference, also in units of that deviation (the packing noise of the case's
+/// fidelity). `config[i]` is the study's case of `cases[i]`.
+json replicate_groups(const json& config, const json& cases) {
+  std::map<std::string, std::vector<const json*>> groups_by_key;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const json& c = cases[i];
+    if (!c.value("complete", false) || !c.contains("fidelity_check") ||
+        !c["fidelity_check"].value("complete", false))
+      continue;
+    json key = config[i];
+    key.erase("name");
+    key.erase("seed");
+    groups_by_key[key.dump()].push_back(&c);
+  }
+  json groups = json::array();
+  for (const auto& [key, members] : groups_by_key) {
+    if (members.size() < 2) continue;
+    const std::string reference = (*members.front())["fidelity_check"]["reference"];
+    json names = json::array();
+    for (const json* c : members) names.push_back((*c)["name"]);
+    json levels = json::array();
+    const auto& first = (*members.front())["fidelity_check"]["points"];
+    for (std::size_t l = 0; l < first.size(); ++l) {
+      std::vector<double> su, rho;
+      for (const json* c : members) {
+        const auto& p = (*c)["fidelity_check"]["points"];
+        if (l >= p.size() || p[l]["sigma_1_kPa"] != first[l]["sigma_1_kPa"]) continue;
+        su.push_back(p[l]["sigma_u_kPa"]);
+        rho.push_back(p[l]["bulk_density_kg_m3"]);
+      }
+      if (su.size() != members.size()) continue;
+      const double su_ref = first[l]["reference_sigma_u_kPa"],
+                   rho_ref = first[l]["reference_bulk_density_kg_m3"];
+      const double su_sd = sample_sd(su), rho_sd = sample_sd(rho);
+      levels.push_back({{"sigma_1_kPa", first[l]["sigma_1_kPa"]},
+                        {"sigma_u_mean_kPa", mean(su)},
+                        {"sigma_u_sd_kPa", su_sd},
+                        {"sigma_u_relative_sd", su_sd / mean(su)},
+                        {"reference_sigma_u_kPa", su_ref},
+                        {"sigma_u_mean_deviation", (mean(su) - su_ref) / su_ref},
+                        {"sigma_u_mean_deviation_in_sd", su_sd > 0 ? (mean(su) - su_ref) / su_sd : 0.0},
+                        {"bulk_density_mean_kg_m3", mean(rho)},
+                        {"bulk_density_sd_kg_m3", rho_sd},
+                        {"reference_bulk_density_kg_m3", rho_ref},
+                        {"bulk_density_mean_deviation", (mean(rho) - rho_ref) / rho_ref}});
+    }
+    json g = {{"reference", reference}, {"cases", names}, {"replicates", members.size()}, {"levels", levels}};
+    std::vector<double> k0;
+    for (const json* c : members)
+      if ((*c)["fidelity_check"].contains("k0")) k0.push_back((*c)["fidelity_check"]["k0"]["k0"]);
+    if (k0.size() == members.size()) {
+      const double k0_ref = (*members.front())["fidelity_check"]["k0"]["reference_k0"];
+      g["k0"] = {{"mean", mean(k0)},
+                 {"sd", sample_sd(k0)},
+                 {"reference", k0_ref},
+                 {"mean_deviation", (mean(k0) - k0_ref) / k0_ref}};
+    }
+    groups.push_back(g);
+  }
+  return groups;
 }
 
 } // namespace
@@ -213,6 +306,7 @@ json study_report(const json& study, const std::string& study_file, const std::s
     cases.push_back(entry);
   }
   return {{"report", "lab-test study"},
+          {"replicate_groups", replicate_groups(study["cases"], cases)},
           {"study", study_file},
           {"study_config", study},
           {"runs", runs_dir},

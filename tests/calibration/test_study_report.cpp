@@ -71,3 +71,48 @@ TEST_CASE("a study report compares with the lab and the reference and flags unfi
   CHECK(u["finished_levels"].size() == 1);
   CHECK_FALSE(u.contains("flow_function"));
 }
+
+TEST_CASE("replicates of a case against one reference: mean, spread, bias in units of the spread") {
+  calidem::test::TempDir tmp;
+  namespace fs = std::filesystem;
+  const auto with_steps = [](json s, double steps, double particles) {
+    s["cost"]["steps"] = steps;
+    s["particles"] = particles;
+    return s;
+  };
+  for (const char* d : {"runs/full", "runs/r1", "runs/r2", "runs/r3", "runs/other"})
+    fs::create_directories(tmp.path(d));
+  calidem::lab::output::write_json(tmp.path("runs/full/summary.json"),
+                                   with_steps(summary(1.0, 0.40, 100), 1e6, 10000));
+  // sigma_u of the replicates: 1.1, 1.2, 1.3 times the reference at every level.
+  calidem::lab::output::write_json(tmp.path("runs/r1/summary.json"),
+                                   with_steps(summary(1.1, 0.42, 10), 4e5, 3000));
+  calidem::lab::output::write_json(tmp.path("runs/r2/summary.json"),
+                                   with_steps(summary(1.2, 0.44, 10), 4e5, 3000));
+  calidem::lab::output::write_json(tmp.path("runs/r3/summary.json"),
+                                   with_steps(summary(1.3, 0.46, 10), 4e5, 3000));
+  calidem::lab::output::write_json(tmp.path("runs/other/summary.json"), summary(2.0, 0.5, 10));
+  const std::string ref = tmp.path("runs/full");
+  const json study = {
+      {"cases",
+       {{{"name", "r1"}, {"reference", ref}, {"contact", {{"surface_energy", 8}}}},
+        {{"name", "r2"}, {"reference", ref}, {"contact", {{"surface_energy", 8}}}, {"seed", 2}},
+        {{"name", "r3"}, {"reference", ref}, {"contact", {{"surface_energy", 8}}}, {"seed", 3}},
+        // Another configuration against the same reference is not a replicate.
+        {{"name", "other"}, {"reference", ref}, {"contact", {{"surface_energy", 9}}}}}}};
+  const json r = calidem::report::study_report(study, "s.json", tmp.path("runs"));
+  CHECK(r["cases"][0]["fidelity_check"]["cost"]["particle_steps_fraction"].get<double>() ==
+        doctest::Approx(4e5 * 3000 / (1e6 * 10000)));
+  CHECK_FALSE(r["cases"][3]["fidelity_check"]["cost"].contains("particle_steps_fraction"));
+  REQUIRE(r["replicate_groups"].size() == 1);
+  const auto& g = r["replicate_groups"][0];
+  CHECK(g["cases"] == json::array({"r1", "r2", "r3"}));
+  const auto& l = g["levels"][1]; // sigma_1 = 60 kPa: reference 7 kPa
+  CHECK(l["sigma_1_kPa"].get<double>() == 60);
+  CHECK(l["sigma_u_mean_kPa"].get<double>() == doctest::Approx(1.2 * 7));
+  CHECK(l["sigma_u_sd_kPa"].get<double>() == doctest::Approx(0.1 * 7));
+  CHECK(l["sigma_u_mean_deviation"].get<double>() == doctest::Approx(0.2));
+  CHECK(l["sigma_u_mean_deviation_in_sd"].get<double>() == doctest::Approx(2.0));
+  CHECK(g["k0"]["mean"].get<double>() == doctest::Approx(0.44));
+  CHECK(g["k0"]["sd"].get<double>() == doctest::Approx(0.02));
+}
