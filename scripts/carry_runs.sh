@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Stages (git add -f) what an unfinished long run needs to continue in another checkout: each run
-# folder's config.json, finished level_K.json, summary.json and its one latest checkpoint; never
-# the HDF5 records. Usage: scripts/carry_runs.sh runs/paper_table2 runs/fidelity ...
+# folder's config.json, finished level_K.json, summary.json and, while it is unfinished, its one
+# latest checkpoint; never the HDF5 records. Usage: scripts/carry_runs.sh runs/paper_table2 runs/fidelity ...
 # (see runs/README.md). Commit afterwards with a message that says the runs are unfinished.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,11 +10,19 @@ for top in "$@"; do
     dir="${dir%/}"
     [ -f "$dir/config.json" ] || continue
     files=("$dir/config.json")
-    for f in "$dir"/level_*.json "$dir"/summary.json "$dir"/checkpoints/*.h5; do
+    for f in "$dir"/level_*.json "$dir"/summary.json; do
       [ -f "$f" ] && files+=("$f")
     done
     # Record the deletion of an older, carried checkpoint (tracked files only: the folder is ignored).
     git ls-files -z -- "$dir" | xargs -0 -r git add -u --
+    if [ -f "$dir/summary.json" ]; then
+      # Finished: its results are all in the JSON files; a checkpoint would only continue it.
+      git ls-files -z -- "$dir/checkpoints" | xargs -0 -r git rm -q --cached --
+    else
+      for f in "$dir"/checkpoints/*.h5; do
+        [ -f "$f" ] && files+=("$f")
+      done
+    fi
     git add -f "${files[@]}"
     echo "carried $dir: ${#files[@]} files"
   done
