@@ -4,9 +4,9 @@
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/sha256.hpp"
 #include "calibration/calib/standin_model.hpp"
+#include "calibration/data/sample_statistics.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
-#include "dem/io/hdf5_file.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -84,6 +84,16 @@ ContactParameters parameters_at(const Study& s, const Problem& p, std::size_t mc
       std::any_of(s.free.begin(), s.free.end(), [](const FreeParameter& f) { return f.name == "lambda_p"; });
   if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
   return c;
+}
+
+/// Where a coordinate's search starts (SI): its moisture content's own start, else the
+/// parameter's; none: the centre of the box.
+std::optional<double> start_of(const Study& s, const Coordinate& c) {
+  if (c.mc) {
+    const auto& own = s.moisture[*c.mc].start;
+    if (const auto it = own.find(c.parameter); it != own.end()) return it->second;
+  }
+  return s.free[c.parameter].start;
 }
 
 /// Thrown inside the objective to stop after the budget of new evaluations; NLopt turns every
@@ -285,19 +295,6 @@ private:
   long computed_ = 0, replayed_ = 0;
 };
 
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (const double x : v) s += x;
-  return v.empty() ? 0 : s / double(v.size());
-}
-double sd_of(const std::vector<double>& v) {
-  if (v.size() < 2) return 0;
-  const double m = mean_of(v);
-  double s = 0;
-  for (const double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / double(v.size() - 1));
-}
-
 json problem_report(const Study& s, const Problem& p, const Runner& run, const std::vector<json>& stages,
                     json& moisture_out) {
   const auto& all = run.all();
@@ -378,11 +375,11 @@ json problem_report(const Study& s, const Problem& p, const Runner& run, const s
         rep_su[l].push_back(r.moisture[k].outputs.sigma_u[l]);
     }
     json sd_su = json::array();
-    for (const auto& v : rep_su) sd_su.push_back(sd_of(v) / 1e3);
+    for (const auto& v : rep_su) sd_su.push_back(data::sample_sd(v) / 1e3);
     e["replicates"] = {{"seeds", seeds},
                        {"misfit_of_problem", rep_misfit},
-                       {"misfit_mean", mean_of(rep_misfit)},
-                       {"misfit_sd", sd_of(rep_misfit)},
+                       {"misfit_mean", data::mean(rep_misfit)},
+                       {"misfit_sd", data::sample_sd(rep_misfit)},
                        {"sigma_u_sd_kPa", sd_su},
                        {"note", "the first is the fitted evaluation (seed of the study)"}};
     moisture_out.push_back(e);
@@ -419,19 +416,14 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   const auto problems_def = make_problems(s);
   // Independent problems run at once. NLopt's generator (CRS2, ISRES) is process-wide and
   // seeded per stage, so studies that use one run their problems one after another.
-  // The DEM evaluations write HDF5 checkpoints, so they need a thread-safe HDF5 to overlap.
   const bool random_search = s.global.algorithm == "CRS2" || s.global.algorithm == "ISRES";
-  const bool hdf5_ok = dem::io::hdf5_is_thread_safe();
-  const int cores =
-      o.cores > 0 ? o.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const Concurrency alone{1, s.threads > 0 ? s.threads : cores};
-  const Concurrency plan =
-      random_search || !hdf5_ok ? alone : plan_concurrency(problems_def.size(), cores, s.threads);
+  const bool overlap = evaluations_may_overlap();
+  const int cores = available_cores(o.cores);
+  const Concurrency plan = plan_concurrency(problems_def.size(), cores, s.threads, overlap && !random_search);
   // A joint problem's moisture contents share the cores of its worker (the RNG is not involved).
   std::size_t most_mcs = 1;
   for (const Problem& p : problems_def) most_mcs = std::max(most_mcs, p.mcs.size());
-  const Concurrency inner = hdf5_ok ? plan_concurrency(most_mcs, std::max(1, cores / plan.workers), s.threads)
-                                    : Concurrency{1, plan.dem_threads};
+  const Concurrency inner = plan_concurrency(most_mcs, std::max(1, cores / plan.workers), s.threads, overlap);
   struct Outcome {
     json problem, moisture = json::array();
     long computed = 0, replayed = 0;
@@ -445,11 +437,8 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     std::vector<json> stages;
     std::vector<double> x(p.coordinates.size());
     for (std::size_t i = 0; i < x.size(); ++i) {
-      const Coordinate& c = p.coordinates[i];
-      const FreeParameter& f = s.free[c.parameter];
-      const auto& per_mc = c.mc ? s.moisture[*c.mc].start : std::map<std::size_t, double>{};
-      const auto own = per_mc.find(c.parameter);
-      x[i] = own != per_mc.end() ? to_unit(f, own->second) : f.start ? to_unit(f, *f.start) : 0.5;
+      const auto start = start_of(s, p.coordinates[i]);
+      x[i] = start ? to_unit(s.free[p.coordinates[i].parameter], *start) : 0.5;
     }
     try {
       if (s.global.algorithm != "none") {
@@ -480,14 +469,15 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     out.computed = run.computed();
     out.replayed = run.replayed();
   });
+  bool budget_reached = false;
   for (Outcome& out : outcomes) {
     result.computed += out.computed;
     result.replayed += out.replayed;
-    if (out.budget_reached) continue;
+    budget_reached = budget_reached || out.budget_reached;
     problems.push_back(std::move(out.problem));
     for (auto& m : out.moisture) moisture.push_back(std::move(m));
   }
-  if (std::any_of(outcomes.begin(), outcomes.end(), [](const Outcome& out) { return out.budget_reached; })) {
+  if (budget_reached) {
     result.complete = false;
     return result;
   }

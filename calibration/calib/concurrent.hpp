@@ -4,6 +4,8 @@
 // single-threaded evaluations do more than one evaluation on two threads (parallel efficiency
 // of the kernel below 1). Tasks must not share mutable state; results are written by index, so
 // they do not depend on the order in which workers pick tasks.
+#include "dem/io/hdf5_file.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
@@ -17,15 +19,28 @@
 
 namespace calidem::calib {
 
-/// How many workers and DEM threads each, for `tasks` independent tasks on `cores` cores, given
-/// the study's threads per evaluation (0: choose).
 struct Concurrency {
   int workers = 1;
   int dem_threads = 1;
 };
 
-inline Concurrency plan_concurrency(std::size_t tasks, int cores, int threads_per_evaluation) {
+/// `cores`, or the machine's when it is 0 or less.
+inline int available_cores(int cores) {
+  return cores > 0 ? cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+/// DEM evaluations write HDF5 checkpoints: they may overlap only with a thread-safe HDF5.
+inline bool evaluations_may_overlap() {
+  return dem::io::hdf5_is_thread_safe();
+}
+
+/// How many workers and DEM threads each, for `tasks` independent tasks on `cores` cores, given
+/// the study's threads per evaluation (0: choose). Tasks that may not overlap run one at a
+/// time, each with the study's threads or all the cores.
+inline Concurrency plan_concurrency(std::size_t tasks, int cores, int threads_per_evaluation,
+                                    bool may_overlap = true) {
   cores = std::max(cores, 1);
+  if (!may_overlap) return {1, threads_per_evaluation > 0 ? threads_per_evaluation : cores};
   const int n = static_cast<int>(std::max<std::size_t>(tasks, 1));
   if (threads_per_evaluation > 0)
     return {std::clamp(cores / threads_per_evaluation, 1, n), threads_per_evaluation};

@@ -62,7 +62,8 @@ public:
 private:
   std::string path_;
   std::map<std::string, std::vector<EvaluationRecord>> loaded_; // what the file held when opened
-  mutable std::mutex mutex_; // problems run at once append from several threads (HDF5 is not thread-safe)
+  mutable std::mutex
+      mutex_; // problems run at once append from several threads: one open-append-close at a time
 };
 
 } // namespace calidem::calib

@@ -5,13 +5,11 @@
 #include "calibration/calib/sha256.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
-#include "dem/io/hdf5_file.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
-#include <thread>
 
 namespace calidem::calib {
 
@@ -148,13 +146,12 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores) {
       throw std::runtime_error("sensitivity: the model returned the wrong number of outputs");
     return y;
   };
-  if (cores <= 0) cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  cores = available_cores(cores);
   std::size_t evaluated = 0; // labels the points of successive designs
   Concurrency used{1, 1};
   const BatchFunction batch = [&](const std::vector<std::vector<double>>& points) {
     std::vector<std::vector<double>> y(points.size());
-    used = dem::io::hdf5_is_thread_safe() ? plan_concurrency(points.size(), cores, s.threads)
-                                          : Concurrency{1, s.threads > 0 ? s.threads : cores};
+    used = plan_concurrency(points.size(), cores, s.threads, evaluations_may_overlap());
     run_concurrently(points.size(), used, [&](std::size_t i) { y[i] = f(points[i], evaluated + i); });
     evaluated += points.size();
     return y;

@@ -1,6 +1,7 @@
 #include "calibration/report/study_report.hpp"
 
 #include "calibration/data/lab_data.hpp"
+#include "calibration/data/sample_statistics.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
@@ -154,11 +155,11 @@ json compare_with_reference(const json& summary, const std::string& reference) {
   // Particle-steps do not depend on the machine or its load; wall time does (both are given).
   out["cost"] = {
       {"wall_s", wall}, {"reference_wall_s", wall_ref}, {"fraction_of_reference", wall / wall_ref}};
-  const auto number = [](const json& j, const char* a, const char* b = nullptr) {
-    const json& v = b ? j.value(a, json::object()).value(b, json()) : j.value(a, json());
+  const auto number = [](const json& j, const char* key) {
+    const json v = j.value(key, json());
     return v.is_number() ? v.get<double>() : std::nan("");
   };
-  const double steps = number(summary, "cost", "steps"), steps_ref = number(ref, "cost", "steps");
+  const double steps = number(summary["cost"], "steps"), steps_ref = number(ref["cost"], "steps");
   const double n = number(summary, "particles"), n_ref = number(ref, "particles");
   if (std::isfinite(steps * n * steps_ref * n_ref)) {
     out["cost"]["steps"] = steps;
@@ -170,24 +171,12 @@ json compare_with_reference(const json& summary, const std::string& reference) {
   return out;
 }
 
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (const double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-
-double sample_sd(const std::vector<double>& v) {
-  const double m = mean(v);
-  double s = 0;
-  for (const double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
-
 /// Cases whose configurations differ only in name and seed, compared with the same reference,
 /// are replicates: their mean and sample standard deviation per level, and how far the mean
 /// lies from the reference, also in units of that deviation (the packing noise of the case's
 /// fidelity). `config[i]` is the study's case of `cases[i]`.
 json replicate_groups(const json& config, const json& cases) {
+  using data::mean, data::sample_sd;
   std::map<std::string, std::vector<const json*>> groups_by_key;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const json& c = cases[i];
