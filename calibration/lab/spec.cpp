@@ -115,7 +115,10 @@ TestSpec reduced_fidelity() {
   s.fidelity = "reduced";
   // Chosen and validated by studies/fidelity.json (see the README, "Fidelity levels").
   s.scaling.coarse_grain = 1.5;
-  s.scaling.speed_factor = 2;
+  // Confined loading at the paper's 25 mm/s: at twice that speed the weakly adhesive sample
+  // (8 J/m^2) came out 12 % too strong at 20 and 40 kPa. Crushing at twice the paper's speed
+  // moved sigma_u by under 1 % and is kept (first validation, README "Fidelity levels").
+  s.protocol.crush_speed = 2 * s.protocol.crush_speed;
   // A ductile sample (high surface energy) stays near its peak for the rest of the stroke and
   // would crush to max_crush_strain; the peak is what is measured, so 2 % of strain without a
   // new peak is taken as clearly past it (about a third of the reduced test's cost at 23.5 J/m^2).
