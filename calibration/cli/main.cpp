@@ -39,7 +39,8 @@ const Command commands[] = {
      "plot REPORT.json   figures (PNG, SVG) and summary.md of a study report, next to it (needs matplotlib)",
      calidem::cli::plot},
     {"calibrate",
-     "calibrate STUDY.json [--runs DIR] [--reports DIR] [--max-evaluations N] [--progress 0|1]   fit contact "
+     "calibrate STUDY.json [--runs DIR] [--reports DIR] [--max-evaluations N] [--progress 0|1] [--cores N]   "
+     "fit contact "
      "parameters to lab data (resumable; exit 3 when stopped early)",
      calidem::cli::calibrate},
     {"map",
@@ -51,7 +52,7 @@ const Command commands[] = {
      "content",
      calidem::cli::predict},
     {"sensitivity",
-     "sensitivity STUDY.json [--runs DIR] [--reports DIR]   Morris and LHS/Spearman sensitivity",
+     "sensitivity STUDY.json [--runs DIR] [--reports DIR] [--cores N]   Morris and LHS/Spearman sensitivity",
      calidem::cli::sensitivity},
     {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
      calidem::cli::contact_curve},
