@@ -45,12 +45,18 @@ int report(const Args& args) {
                   c["lab"]["flow_function"]["lab_mc_percent"].get<double>(),
                   c["lab"]["flow_function"]["r2_sim_vs_lab"].get<double>(),
                   c["lab"]["flow_function"]["rms_residual_kPa"].get<double>());
-    if (c.contains("fidelity_check") && c["fidelity_check"]["complete"].get<bool>())
-      std::printf(
-          "    vs reference: max |dev| sigma_u %.1f %%, bulk density %.1f %%, cost %.3f of the reference\n",
-          100 * c["fidelity_check"]["max_abs_sigma_u_deviation"].get<double>(),
-          100 * c["fidelity_check"]["max_abs_bulk_density_deviation"].get<double>(),
-          c["fidelity_check"]["cost"]["fraction_of_reference"].get<double>());
+    if (c.contains("fidelity_check") && c["fidelity_check"]["complete"].get<bool>()) {
+      const auto& f = c["fidelity_check"];
+      // Particle-steps do not depend on the machine's load; old references may lack them.
+      const auto& cost = f["cost"];
+      std::printf("    vs reference: max |dev| sigma_u %.1f %%, bulk density %.1f %%, cost ",
+                  100 * f["max_abs_sigma_u_deviation"].get<double>(),
+                  100 * f["max_abs_bulk_density_deviation"].get<double>());
+      if (cost.contains("particle_steps_fraction"))
+        std::printf("%.3f of the reference in particle-steps, ",
+                    cost["particle_steps_fraction"].get<double>());
+      std::printf("%.3f in wall time\n", cost["fraction_of_reference"].get<double>());
+    }
   }
   // The figures and summary.md, when matplotlib is there; the report itself stands without them.
   return plot_if_available((fs::path(out) / "report.json").string(), "report");
