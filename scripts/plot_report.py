@@ -703,7 +703,7 @@ def plot_fidelity(plt, report, style, folder, written):
     checks = [c for c in report["cases"] if c["complete"] and c["fidelity_check"] and c["fidelity_check"]["complete"]]
     if not checks:
         return False
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11.0, 4.6))
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12.5, 5.0))
     hi = 0.0
     for c in checks:
         p = c["fidelity_check"]["points"]
@@ -728,13 +728,14 @@ def plot_fidelity(plt, report, style, folder, written):
     ax1.set_xlabel(f"{SU} of the reference run (kPa)")
     ax1.set_ylabel(f"{SU} of the reduced run (kPa)")
     ax1.set_title(f"Reduced against reference: {SU}")
-    ax1.legend(loc="upper left", frameon=False)
+    # Outside the axes: with replicate cases the legends would cover the points.
+    ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
     ax2.axhline(0, color="#666666", lw=1)
     ax2.axhspan(-10, 10, color="#eeeeee", zorder=0)
     ax2.set_xlabel(f"consolidation stress {S1} (kPa)")
     ax2.set_ylabel("deviation from the reference (%)")
     ax2.set_title("Deviation per level (band: ±10 %)")
-    ax2.legend(loc="best", frameon=False)
+    legend_outside(ax2)
     save(plt, fig, folder, "fidelity", written)
     return True
 
