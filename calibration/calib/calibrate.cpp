@@ -86,6 +86,21 @@ ContactParameters parameters_at(const Study& s, const Problem& p, std::size_t mc
   return c;
 }
 
+/// The point's free parameters in SI ("surface_energy 21, ..."), for progress lines.
+std::string describe_point(const Study& s, const Problem& p, const std::vector<double>& x) {
+  std::string out;
+  for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
+    const Coordinate& co = p.coordinates[i];
+    const FreeParameter& f = s.free[co.parameter];
+    std::string name = f.name;
+    if (co.mc && p.mcs.size() > 1) name += "@" + mc_name(s.moisture[*co.mc].mc_percent);
+    char b[64];
+    std::snprintf(b, sizeof b, " %.4g", from_unit(f, x[i]));
+    out += (out.empty() ? "" : ", ") + name + b;
+  }
+  return out;
+}
+
 /// Where a coordinate's search starts (SI): its moisture content's own start, else the
 /// parameter's; none: the centre of the box.
 std::optional<double> start_of(const Study& s, const Coordinate& c) {
@@ -189,8 +204,10 @@ public:
     history_.append(problem_.name, shape_, r);
     ++computed_;
     if (progress_)
-      std::printf("  %s #%zu (%s): misfit %.6g%s  [%.1f s]\n", problem_.name.c_str(), index,
-                  to_string(stage).c_str(), r.misfit, r.ok ? "" : (" FAILED: " + r.error).c_str(), r.wall_s);
+      std::printf("  %s #%zu (%s, seed %llu): %s; misfit %.6g%s  [%.1f s]\n", problem_.name.c_str(), index,
+                  to_string(stage).c_str(), static_cast<unsigned long long>(seed),
+                  describe_point(study_, problem_, x).c_str(), r.misfit,
+                  r.ok ? "" : (" FAILED: " + r.error).c_str(), r.wall_s);
     all_.push_back(std::move(r));
     return all_.back();
   }

@@ -74,6 +74,9 @@ void print_usage() {
 } // namespace
 
 int main(int argc, char** argv) {
+  // Long runs write their progress to a log file: line buffering shows each line as it happens
+  // (a pipe or file would otherwise hold up to a block, lost if the run is killed).
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc < 2) {
     print_usage();
     return 2;
