@@ -150,6 +150,10 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   const TestSpec run = spec.scaled();
   const std::string& dir = options.output_dir;
   output::prepare(dir, spec, "ept");
+  // A finished run (of this configuration: prepare checked) is read back. Its summary holds
+  // every result, and a folder carried to another checkout keeps no checkpoint to rebuild it.
+  if (const auto done = fs::path(dir) / "summary.json"; fs::exists(done))
+    return dem::io::read_json_file(done.string());
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);

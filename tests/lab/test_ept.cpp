@@ -126,6 +126,15 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     const auto third = run_ept(small_cell(8), quiet(copy));
     CHECK(third["flow_function"] == weak["flow_function"]);
   }
+  SUBCASE("a finished folder carried without its checkpoints is read back, not run again") {
+    namespace fs = std::filesystem;
+    const std::string carried = tmp.path("carried");
+    fs::copy(tmp.path("g8"), carried, fs::copy_options::recursive);
+    for (const auto& f : fs::directory_iterator(carried + "/checkpoints")) fs::remove(f.path());
+    const auto back = run_ept(small_cell(8), quiet(carried));
+    CHECK(back["levels"] == weak["levels"]);
+    CHECK(fs::is_empty(carried + "/checkpoints")); // a simulation would have written one
+  }
 }
 
 TEST_CASE("crushing with a plateau rule stops the same stroke once the peak has held") {
