@@ -2,7 +2,8 @@
 # Stages (git add -f) what an unfinished long run needs to continue in another checkout: each run
 # folder's config.json, finished level_K.json, summary.json and, while it is unfinished, its one
 # latest checkpoint; never the HDF5 records. A calibration folder (one with history.h5) carries its
-# history, which replays every finished evaluation, and only its unfinished evaluations.
+# history and its evaluations' folders the same way: a finished EPT is read back from its
+# summary.json by the other moisture contents' searches that ask for the same point.
 # Usage: scripts/carry_runs.sh runs/paper_table2 runs/kprs_surface_energy ...
 # (see runs/README.md). Commit afterwards with a message that says the runs are unfinished.
 set -euo pipefail
@@ -20,12 +21,6 @@ for top in "$@"; do
   for dir in "${dirs[@]}"; do
     dir="${dir%/}"
     [ -f "$dir/config.json" ] || continue
-    if [ "$calibration" = 1 ] && [ -f "$dir/summary.json" ]; then
-      # Finished: the history holds it (a kill between the two only costs its recomputation);
-      # a tracked copy from an earlier carry is dropped.
-      git ls-files -z -- "$dir" | xargs -0 -r git rm -q --cached --
-      continue
-    fi
     files=("$dir/config.json")
     for f in "$dir"/level_*.json "$dir"/summary.json; do
       [ -f "$f" ] && files+=("$f")
