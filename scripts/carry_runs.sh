@@ -11,11 +11,9 @@ cd "$(dirname "$0")/.."
 for top in "$@"; do
   top="${top%/}"
   dirs=("$top" "$top"/*/)
-  calibration=0
   if [ -f "$top/history.h5" ]; then
     git add -f "$top/history.h5"
     echo "carried $top/history.h5"
-    calibration=1
     dirs=("$top"/evaluations/*/)
   fi
   for dir in "${dirs[@]}"; do

@@ -62,8 +62,8 @@ public:
 private:
   std::string path_;
   std::map<std::string, std::vector<EvaluationRecord>> loaded_; // what the file held when opened
-  mutable std::mutex
-      mutex_; // problems run at once append from several threads: one open-append-close at a time
+  // Problems run at once append from several threads: one open-append-close at a time.
+  mutable std::mutex mutex_;
 };
 
 } // namespace calidem::calib

@@ -40,8 +40,7 @@ const Command commands[] = {
      calidem::cli::plot},
     {"calibrate",
      "calibrate STUDY.json [--runs DIR] [--reports DIR] [--max-evaluations N] [--progress 0|1] [--cores N]   "
-     "fit contact "
-     "parameters to lab data (resumable; exit 3 when stopped early)",
+     "fit contact parameters to lab data (resumable; exit 3 when stopped early)",
      calidem::cli::calibrate},
     {"map",
      "map REPORT.json [--output FILE]   surface energy against moisture content from a calibration report",
