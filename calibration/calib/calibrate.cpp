@@ -1,6 +1,7 @@
 #include "calibration/calib/calibrate.hpp"
 
 #include "calibration/calib/concurrent.hpp"
+#include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/sha256.hpp"
 #include "calibration/calib/standin_model.hpp"
@@ -134,11 +135,12 @@ private:
 
 class Runner {
 public:
-  /// `inner`: how the moisture contents of one evaluation share this problem's cores.
+  /// `inner`: how the moisture contents of one evaluation share this problem's cores; each of
+  /// them computes on one of `cores`.
   Runner(const Study& s, const Model& m, History& h, const Problem& p, Budget& budget, bool progress,
-         Concurrency inner)
+         Concurrency inner, CoreSlots& cores)
       : study_(s), model_(m), history_(h), problem_(p), budget_(budget), progress_(progress), inner_(inner),
-        replay_(h.records(p.name)) {
+        cores_(cores), replay_(h.records(p.name)) {
     shape_.dimension = p.coordinates.size();
     for (const std::size_t mc : p.mcs) shape_.levels.push_back(s.moisture[mc].sigma_1.size());
   }
@@ -174,8 +176,9 @@ public:
       MoistureRecord& mr = r.moisture[k];
       mr.parameters = parameters_at(study_, problem_, problem_.mcs[k], x);
       try {
+        CoreSlots::Held core(cores_);
         ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
-                      problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent)};
+                      problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent), &core};
         mr.outputs = model_.evaluate(in, seed);
         mr.terms = compute_misfit(study_, t, mr.outputs).terms;
       } catch (const std::exception& e) {
@@ -306,6 +309,7 @@ private:
   Budget& budget_;
   bool progress_;
   Concurrency inner_;
+  CoreSlots& cores_;
   std::vector<EvaluationRecord> replay_;
   std::vector<EvaluationRecord> all_;
   ProblemShape shape_;
@@ -441,16 +445,23 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   std::size_t most_mcs = 1;
   for (const Problem& p : problems_def) most_mcs = std::max(most_mcs, p.mcs.size());
   const Concurrency inner = plan_concurrency(most_mcs, std::max(1, cores / plan.workers), s.threads, overlap);
+  // The plans fix how many evaluations compute at once (one per core token); every problem and
+  // every moisture content gets its own thread, so one waiting for an evaluation another problem
+  // is computing lends its core to a third (core_slots.hpp).
+  CoreSlots core_tokens(plan.workers * inner.workers);
+  const Concurrency problem_threads{plan.workers > 1 ? static_cast<int>(problems_def.size()) : 1,
+                                    plan.dem_threads};
+  const Concurrency mc_threads{inner.workers > 1 ? static_cast<int>(most_mcs) : 1, inner.dem_threads};
   struct Outcome {
     json problem, moisture = json::array();
     long computed = 0, replayed = 0;
     bool budget_reached = false;
   };
   std::vector<Outcome> outcomes(problems_def.size());
-  run_concurrently(problems_def.size(), plan, [&](std::size_t k) {
+  run_concurrently(problems_def.size(), problem_threads, [&](std::size_t k) {
     const Problem& p = problems_def[k];
     Outcome& out = outcomes[k];
-    Runner run(s, model, history, p, budget, o.progress, inner);
+    Runner run(s, model, history, p, budget, o.progress, mc_threads, core_tokens);
     std::vector<json> stages;
     std::vector<double> x(p.coordinates.size());
     for (std::size_t i = 0; i < x.size(); ++i) {

@@ -55,7 +55,14 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
     if (!l) l = std::make_shared<std::mutex>();
     folder_lock = l;
   }
-  const std::lock_guard<std::mutex> in_folder(*folder_lock);
+  std::unique_lock<std::mutex> in_folder(*folder_lock, std::try_to_lock);
+  if (!in_folder.owns_lock()) {
+    // Another search computes this spec: wait for it without a core, then read it back.
+    if (in.core) in.core->lend();
+    in_folder.lock();
+    if (in.core && !std::filesystem::exists(std::filesystem::path(dir) / "summary.json"))
+      in.core->take_back();
+  }
   lab::RunOptions options;
   options.output_dir = dir;
   options.quiet = true;

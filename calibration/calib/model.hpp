@@ -2,6 +2,7 @@
 // What a calibration evaluates: a model that maps one contact parameter set (one moisture
 // content) and a packing seed to the quantities the lab measured. Implementations: the virtual
 // EPT (lab_test_model.hpp) and an analytic stand-in for tests and quick studies (standin_model.hpp).
+#include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/parameters.hpp"
 
 #include <cstdint>
@@ -16,6 +17,9 @@ struct ModelInput {
   std::vector<double> sigma_1; // Pa, consolidation stresses, increasing
   double k0_stress = 50e3;     // Pa, vertical stress at which K0 is read
   std::string label;           // names the evaluation (its folder, for models that keep one)
+  // The core this evaluation computes on, if the caller shares cores between evaluations: a
+  // model that must wait for another evaluation lends it meanwhile (null: nothing to lend).
+  CoreSlots::Held* core = nullptr;
 };
 
 struct ModelOutputs {

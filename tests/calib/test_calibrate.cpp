@@ -4,6 +4,7 @@
 // search goes on), replicates, and a history cut off in the middle of an evaluation.
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/concurrent.hpp"
+#include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/history.hpp"
 #include "dem/input_error.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -193,6 +194,49 @@ TEST_CASE("plan_concurrency: workers and DEM threads for the cores") {
   CHECK(plan_concurrency(5, 16, 2).workers == 5); // the study's threads per evaluation kept
   CHECK(plan_concurrency(5, 16, 2).dem_threads == 2);
   CHECK(plan_concurrency(5, 2, 4).workers == 1);
+}
+
+TEST_CASE("core slots: no more evaluations compute than there are cores") {
+  calib::CoreSlots cores(2);
+  std::atomic<int> computing{0}, most{0};
+  std::vector<std::thread> searches;
+  for (int i = 0; i < 6; ++i)
+    searches.emplace_back([&] {
+      const calib::CoreSlots::Held core(cores);
+      const int now = ++computing;
+      int seen = most.load();
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      --computing;
+    });
+  for (auto& t : searches) t.join();
+  CHECK(most.load() == 2);
+}
+
+TEST_CASE("core slots: a search waiting for another lends its core to a third") {
+  // One core. The first search holds it, then waits for the second search's result: only if it
+  // lends the core can the second compute (without the lend this test never ends).
+  calib::CoreSlots cores(1);
+  std::atomic<bool> first_holds{false}, second_done{false};
+  bool second_ran_while_first_waited = false;
+  std::thread first([&] {
+    calib::CoreSlots::Held core(cores);
+    first_holds = true;
+    core.lend();
+    while (!second_done) std::this_thread::yield();
+    core.take_back();
+    CHECK(core.held());
+  });
+  while (!first_holds) std::this_thread::yield();
+  std::thread second([&] {
+    const calib::CoreSlots::Held core(cores);
+    second_ran_while_first_waited = true;
+    second_done = true;
+  });
+  second.join();
+  first.join();
+  CHECK(second_ran_while_first_waited);
 }
 
 TEST_CASE("resume: an interrupted calibration continues from the history to the same result") {

@@ -1,13 +1,16 @@
 // The virtual EPT as a calibration model (calibration/calib/lab_test_model.hpp) at small scale:
 // outputs of the right shape from the run's summary, K0 from the loading path, and a second
-// evaluation of the same spec read back from its folder instead of rerun.
+// evaluation of the same spec read back from its folder instead of rerun; two searches asking for
+// one spec at once compute it once, and the one that waits lends its core.
 #include "calibration/calib/lab_test_model.hpp"
 #include "dem/input_error.hpp"
 #include "tests/temp_dir.hpp"
 
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <chrono>
+#include <thread>
 
 using namespace calidem;
 
@@ -34,4 +37,38 @@ TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 an
   // Overrides the calibration owns are refused when the model is made.
   CHECK_THROWS_AS(calib::LabTestModel("full", {{"particles", {{"count", 10.5}}}}, 1, tmp.path("x"), "s"),
                   dem::InputError);
+}
+
+TEST_CASE("lab test model: a search waiting for a spec another computes lends its core meanwhile") {
+  test::TempDir tmp;
+  const nlohmann::json overrides = {
+      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
+  const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
+  calib::ModelInput in;
+  in.contact.surface_energy = 8;
+  in.sigma_1 = {15e3};
+  in.k0_stress = 10e3;
+  calib::CoreSlots cores(2);
+  std::atomic<int> holding{0}, done{0};
+  calib::ModelOutputs a, b;
+  const auto search = [&](calib::ModelOutputs& out) {
+    calib::CoreSlots::Held core(cores);
+    ++holding;
+    calib::ModelInput mine = in;
+    mine.core = &core;
+    out = model.evaluate(mine, 1);
+    ++done;
+  };
+  std::thread first(search, std::ref(a)), second(search, std::ref(b));
+  // Both cores are taken; a third search gets one while the spec is still being computed.
+  while (holding.load() < 2) std::this_thread::yield();
+  {
+    const calib::CoreSlots::Held third(cores);
+    CHECK(done.load() == 0);
+  }
+  first.join();
+  second.join();
+  REQUIRE(a.sigma_u.size() == 1);
+  CHECK(b.sigma_u == a.sigma_u);
+  CHECK(b.bulk_density == a.bulk_density);
 }
