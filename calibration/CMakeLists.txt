@@ -6,6 +6,7 @@ add_library(calidem_calibration
   calib/history.cpp
   calib/lab_test_model.cpp
   calib/map_fit.cpp
+  calib/predict.cpp
   calib/misfit.cpp
   calib/parameters.cpp
   calib/sensitivity.cpp

@@ -421,11 +421,11 @@ double to_unit(const FreeParameter& f, double v) {
   return (v - f.lower) / (f.upper - f.lower);
 }
 
-std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir) {
+std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir, bool progress) {
   if (s.model == "standin") return std::make_unique<StandinModel>(s.standin_noise);
   return std::make_unique<LabTestModel>(s.fidelity, s.test_spec, s.threads,
                                         (std::filesystem::path(runs_dir) / "evaluations").string(),
-                                        s.file + ".test_spec");
+                                        s.file + ".test_spec", progress);
 }
 
 CalibrationResult calibrate(const Study& s, const Model& model, const CalibrationOptions& o) {

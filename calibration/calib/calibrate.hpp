@@ -38,7 +38,9 @@ struct CalibrationResult {
 };
 
 /// The model a study asks for ("standin" or "lab"; the lab model keeps its folders in runs_dir).
-std::unique_ptr<Model> make_model(const Study& study, const std::string& runs_dir);
+/// `progress`: the lab model's runs print their stages and progress (a single long evaluation);
+/// a calibration's many runs are quiet and print a line per evaluation instead.
+std::unique_ptr<Model> make_model(const Study& study, const std::string& runs_dir, bool progress = false);
 
 CalibrationResult calibrate(const Study& study, const Model& model, const CalibrationOptions& options);
 

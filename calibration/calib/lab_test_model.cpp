@@ -10,9 +10,9 @@
 namespace calidem::calib {
 
 LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
-                           const std::string& where)
+                           const std::string& where, bool progress)
     : fidelity_(std::move(fidelity)), test_spec_(std::move(test_spec)), threads_(threads),
-      folder_(std::move(folder)) {
+      folder_(std::move(folder)), progress_(progress) {
   ModelInput probe;
   probe.sigma_1 = {20e3, 40e3};
   (void)lab::parse_test_spec(spec_json(probe, 1), where);
@@ -65,7 +65,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   }
   lab::RunOptions options;
   options.output_dir = dir;
-  options.quiet = true;
+  options.quiet = !progress_;
   options.records = false;
   const nlohmann::json summary = lab::run_ept(spec, options);
   ModelOutputs out;

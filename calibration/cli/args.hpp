@@ -3,11 +3,14 @@
 // Unknown options are errors that name the option.
 #include "calibration/cli/commands.hpp"
 #include "dem/input_error.hpp"
+#include "dem/param_fields.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace calidem::cli {
 
@@ -36,6 +39,25 @@ struct ParsedArgs {
       throw dem::InputError("--" + k, "expected an integer in [" + std::to_string(lo) + ", " +
                                           std::to_string(hi) + "]");
     return static_cast<long>(v);
+  }
+  /// "20,40,60" -> {20, 40, 60}; each in [lo, hi].
+  std::vector<double> numbers(const std::string& k, double lo, double hi) const {
+    std::vector<double> out;
+    const auto it = options.find(k);
+    if (it == options.end()) return out;
+    const std::string& text = it->second;
+    for (std::size_t start = 0; start <= text.size();) {
+      const std::size_t end = std::min(text.find(',', start), text.size());
+      const std::string item = text.substr(start, end - start);
+      char* stop = nullptr;
+      const double v = std::strtod(item.c_str(), &stop);
+      if (item.empty() || *stop != '\0' || !(v >= lo && v <= hi))
+        throw dem::InputError("--" + k, "expected comma-separated numbers in [" + dem::format_number(lo) +
+                                            ", " + dem::format_number(hi) + "], got '" + text + "'");
+      out.push_back(v);
+      start = end + 1;
+    }
+    return out;
   }
 };
 

@@ -46,9 +46,9 @@ const Command commands[] = {
      "map REPORT.json [--output FILE]   surface energy against moisture content from a calibration report",
      calidem::cli::map},
     {"predict",
-     "predict --map FILE --mc PCT [--form saturating|linear] [--extrapolate 0|1]   surface energy at a "
-     "moisture "
-     "content",
+     "predict --map FILE --mc PCT [--form saturating|linear] [--extrapolate 0|1] [--simulate 0|1] "
+     "[--sigma1 KPA,...] [--runs DIR] [--output FILE]   surface energy at a moisture content and, with "
+     "--simulate 1, the flow function the calibrated model predicts there",
      calidem::cli::predict},
     {"sensitivity",
      "sensitivity STUDY.json [--runs DIR] [--reports DIR] [--cores N]   Morris and LHS/Spearman sensitivity",

@@ -1,6 +1,8 @@
 // calidem map REPORT.json: surface energy against moisture content from a calibration report
-// (calibration/calib/map_fit.hpp); calidem predict --map FILE --mc M: the surface energy at M.
+// (calibration/calib/map_fit.hpp); calidem predict --map FILE --mc M: the surface energy at M and,
+// with --simulate 1, the flow function the calibrated model predicts there (calib/predict.hpp).
 #include "calibration/calib/map_fit.hpp"
+#include "calibration/calib/predict.hpp"
 #include "calibration/calib/study.hpp"
 #include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
@@ -31,12 +33,15 @@ int map(const Args& args) {
 }
 
 int predict(const Args& args) {
-  const auto a = parse_args(args, {"map", "mc", "form", "extrapolate"});
+  namespace fs = std::filesystem;
+  const auto a =
+      parse_args(args, {"map", "mc", "form", "extrapolate", "simulate", "sigma1", "runs", "output"});
   if (!a.positional.empty()) throw dem::InputError("calidem predict", "takes no positional arguments");
   if (!a.has("map")) throw dem::InputError("--map", "required: a map.json or a calibration report");
   if (!a.has("mc")) throw dem::InputError("--mc", "required: the moisture content in percent");
   const std::string file = a.get("map", "");
-  const auto m = calib::read_map(calib::read_json_file(file), file);
+  const auto source = calib::read_json_file(file);
+  const auto m = calib::read_map(source, file);
   const std::string form = a.get("form", "saturating");
   const double mc = a.number("mc", 0);
   const auto p = calib::predict_surface_energy(m, form, mc, a.integer("extrapolate", 0, 0, 1) == 1);
@@ -45,11 +50,36 @@ int predict(const Args& args) {
                  "calidem predict: warning: MC %g %% is outside the calibrated range [%g, %g] %%: "
                  "extrapolated\n",
                  mc, m.mc_min, m.mc_max);
-  const nlohmann::json j = {{"mc_percent", mc},
-                            {"surface_energy_J_m2", p.surface_energy},
-                            {"form", form},
-                            {"extrapolated", p.extrapolated},
-                            {"supported_mc_percent", {m.mc_min, m.mc_max}}};
+  nlohmann::json j = {{"mc_percent", mc},
+                      {"surface_energy_J_m2", p.surface_energy},
+                      {"form", form},
+                      {"extrapolated", p.extrapolated},
+                      {"supported_mc_percent", {m.mc_min, m.mc_max}}};
+  if (a.integer("simulate", 0, 0, 1) == 1) {
+    // The calibration the map came from: the report itself, or the one a map.json names.
+    std::string report_file = file;
+    if (source.value("format", std::string()) != "calidem-calibration-report") {
+      if (!source.contains("report") || !source["report"].is_string())
+        throw dem::InputError(file + ".report",
+                              "missing: --simulate needs the calibration report the map came "
+                              "from (give the report itself as --map)");
+      report_file = source["report"].get<std::string>();
+    }
+    const auto report = calib::read_json_file(report_file);
+    const std::string study = report.value("study", std::string("study"));
+    const std::string runs = a.get("runs", (fs::path("runs") / study).string());
+    std::vector<double> sigma_1;
+    for (const double kpa : a.numbers("sigma1", 0.1, 1e4)) sigma_1.push_back(kpa * 1e3);
+    std::printf("calidem predict: simulating MC %g %% (surface energy %.4g J/m^2) with the model of %s; run "
+                "folder under %s/evaluations\n",
+                mc, p.surface_energy, report_file.c_str(), runs.c_str());
+    const auto sim = calib::simulate_prediction(report, report_file, mc, p.surface_energy, sigma_1, runs);
+    j["simulated"] = sim.to_json();
+    j["report"] = report_file;
+    j["model"] = report.value("model", std::string());
+    j["fidelity"] = report.value("fidelity", nlohmann::json());
+  }
+  if (a.has("output")) lab::output::write_json(a.get("output", ""), j);
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
 }
