@@ -176,7 +176,7 @@ public:
       MoistureRecord& mr = r.moisture[k];
       mr.parameters = parameters_at(study_, problem_, problem_.mcs[k], x);
       try {
-        CoreSlots::Held core(cores_);
+        CoreSlots::Held core(cores_, !model_.takes_core_itself());
         ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
                       problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent), &core};
         mr.outputs = model_.evaluate(in, seed);
@@ -446,8 +446,8 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   for (const Problem& p : problems_def) most_mcs = std::max(most_mcs, p.mcs.size());
   const Concurrency inner = plan_concurrency(most_mcs, std::max(1, cores / plan.workers), s.threads, overlap);
   // The plans fix how many evaluations compute at once (one per core token); every problem and
-  // every moisture content gets its own thread, so one waiting for an evaluation another problem
-  // is computing lends its core to a third (core_slots.hpp).
+  // every moisture content gets its own thread, so while one waits for an evaluation another
+  // problem computes (or reads a finished one back) a third computes (core_slots.hpp).
   CoreSlots core_tokens(plan.workers * inner.workers);
   const Concurrency problem_threads{plan.workers > 1 ? static_cast<int>(problems_def.size()) : 1,
                                     plan.dem_threads};

@@ -2,7 +2,8 @@
 // Cores as tokens. An evaluation computes only while it holds one, so every search of a
 // calibration can have its own thread: a search that waits for an evaluation another search is
 // already computing (the same spec asked for at the same time: DIRECT's first points are the
-// same for every moisture content) lends its core to a third search instead of idling it.
+// same for every moisture content), or that reads back a finished one, holds no core, and a
+// third search computes meanwhile.
 #include <algorithm>
 #include <semaphore>
 
@@ -14,32 +15,34 @@ public:
   CoreSlots(const CoreSlots&) = delete;
   CoreSlots& operator=(const CoreSlots&) = delete;
 
-  /// One core, held from construction (waiting for a free one) to destruction.
+  /// One core, held from acquire() (or construction, waiting for a free one) to destruction.
   class Held {
   public:
-    explicit Held(CoreSlots& slots) : slots_(slots) { slots_.free_.acquire(); }
+    explicit Held(CoreSlots& slots, bool acquire_now = true) : slots_(slots) {
+      if (acquire_now) acquire();
+    }
     Held(const Held&) = delete;
     Held& operator=(const Held&) = delete;
     ~Held() {
       if (held_) slots_.free_.release();
     }
-    /// Gives the core back while this evaluation waits for something other than a core.
-    void lend() {
-      if (!held_) return;
-      slots_.free_.release();
-      held_ = false;
-    }
-    /// Waits for a core again, before computing.
-    void take_back() {
+    /// Waits for a free core (nothing if this one holds one already).
+    void acquire() {
       if (held_) return;
       slots_.free_.acquire();
       held_ = true;
+    }
+    /// Gives the core back early.
+    void release() {
+      if (!held_) return;
+      slots_.free_.release();
+      held_ = false;
     }
     bool held() const { return held_; }
 
   private:
     CoreSlots& slots_;
-    bool held_ = true;
+    bool held_ = false;
   };
 
 private:

@@ -55,14 +55,10 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
     if (!l) l = std::make_shared<std::mutex>();
     folder_lock = l;
   }
-  std::unique_lock<std::mutex> in_folder(*folder_lock, std::try_to_lock);
-  if (!in_folder.owns_lock()) {
-    // Another search computes this spec: wait for it without a core, then read it back.
-    if (in.core) in.core->lend();
-    in_folder.lock();
-    if (in.core && !std::filesystem::exists(std::filesystem::path(dir) / "summary.json"))
-      in.core->take_back();
-  }
+  // Waiting here for another search that computes this spec holds no core; neither does reading
+  // back a finished run.
+  const std::lock_guard<std::mutex> in_folder(*folder_lock);
+  if (in.core && !std::filesystem::exists(std::filesystem::path(dir) / "summary.json")) in.core->acquire();
   lab::RunOptions options;
   options.output_dir = dir;
   options.quiet = !progress_;

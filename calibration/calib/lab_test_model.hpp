@@ -24,6 +24,7 @@ public:
                const std::string& where, bool progress = false);
   ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const override;
   std::string name() const override { return "lab (virtual EPT, " + fidelity_ + " fidelity)"; }
+  bool takes_core_itself() const override { return true; }
 
   /// The lab spec JSON of one evaluation (what run_ept is given).
   nlohmann::json spec_json(const ModelInput& input, std::uint64_t seed) const;

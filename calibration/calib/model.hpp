@@ -17,8 +17,8 @@ struct ModelInput {
   std::vector<double> sigma_1; // Pa, consolidation stresses, increasing
   double k0_stress = 50e3;     // Pa, vertical stress at which K0 is read
   std::string label;           // names the evaluation (its folder, for models that keep one)
-  // The core this evaluation computes on, if the caller shares cores between evaluations: a
-  // model that must wait for another evaluation lends it meanwhile (null: nothing to lend).
+  // The core this evaluation computes on, if the caller shares cores between evaluations; held
+  // already unless the model takes it itself (Model::takes_core_itself). Null: no sharing.
   CoreSlots::Held* core = nullptr;
 };
 
@@ -35,6 +35,9 @@ public:
   /// outputs (common random numbers). Failure is an exception; the caller records it.
   virtual ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const = 0;
   virtual std::string name() const = 0;
+  /// Whether evaluate() acquires input.core itself, only once it must compute: a model that can
+  /// answer from a finished run, or waits for a run another caller computes, holds no core then.
+  virtual bool takes_core_itself() const { return false; }
 };
 
 } // namespace calidem::calib

@@ -214,29 +214,31 @@ TEST_CASE("core slots: no more evaluations compute than there are cores") {
   CHECK(most.load() == 2);
 }
 
-TEST_CASE("core slots: a search waiting for another lends its core to a third") {
+TEST_CASE("core slots: a search that gives its core back early lets a third compute") {
   // One core. The first search holds it, then waits for the second search's result: only if it
-  // lends the core can the second compute (without the lend this test never ends).
+  // releases the core can the second compute (otherwise this test never ends); a core released
+  // is acquired again before computing, and a Held made without one holds none.
   calib::CoreSlots cores(1);
   std::atomic<bool> first_holds{false}, second_done{false};
-  bool second_ran_while_first_waited = false;
   std::thread first([&] {
     calib::CoreSlots::Held core(cores);
     first_holds = true;
-    core.lend();
+    core.release();
     while (!second_done) std::this_thread::yield();
-    core.take_back();
+    core.acquire();
     CHECK(core.held());
   });
   while (!first_holds) std::this_thread::yield();
   std::thread second([&] {
     const calib::CoreSlots::Held core(cores);
-    second_ran_while_first_waited = true;
     second_done = true;
   });
   second.join();
   first.join();
-  CHECK(second_ran_while_first_waited);
+  const calib::CoreSlots::Held none(cores, false);
+  CHECK_FALSE(none.held());
+  const calib::CoreSlots::Held one(cores); // every core was given back
+  CHECK(one.held());
 }
 
 TEST_CASE("resume: an interrupted calibration continues from the history to the same result") {

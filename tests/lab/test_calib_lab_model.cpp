@@ -1,7 +1,7 @@
 // The virtual EPT as a calibration model (calibration/calib/lab_test_model.hpp) at small scale:
 // outputs of the right shape from the run's summary, K0 from the loading path, and a second
 // evaluation of the same spec read back from its folder instead of rerun; two searches asking for
-// one spec at once compute it once, and the one that waits lends its core.
+// one spec at once compute it once, and only the one that computes holds a core.
 #include "calibration/calib/lab_test_model.hpp"
 #include "dem/input_error.hpp"
 #include "tests/temp_dir.hpp"
@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 using namespace calidem;
@@ -39,29 +40,34 @@ TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 an
                   dem::InputError);
 }
 
-TEST_CASE("lab test model: a search waiting for a spec another computes lends its core meanwhile") {
+TEST_CASE("lab test model: only the search that computes a spec holds a core") {
   test::TempDir tmp;
   const nlohmann::json overrides = {
       {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
   const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
+  REQUIRE(model.takes_core_itself());
   calib::ModelInput in;
   in.contact.surface_energy = 8;
   in.sigma_1 = {15e3};
   in.k0_stress = 10e3;
+  // Two searches ask for the same spec at once, on two cores: one computes it, the other waits
+  // without a core and reads it back.
   calib::CoreSlots cores(2);
-  std::atomic<int> holding{0}, done{0};
+  std::atomic<int> done{0};
   calib::ModelOutputs a, b;
   const auto search = [&](calib::ModelOutputs& out) {
-    calib::CoreSlots::Held core(cores);
-    ++holding;
+    calib::CoreSlots::Held core(cores, false);
     calib::ModelInput mine = in;
     mine.core = &core;
     out = model.evaluate(mine, 1);
     ++done;
   };
   std::thread first(search, std::ref(a)), second(search, std::ref(b));
-  // Both cores are taken; a third search gets one while the spec is still being computed.
-  while (holding.load() < 2) std::this_thread::yield();
+  // Once the run has started (its folder written; it lasts seconds), a third search gets the
+  // free core while the spec is still being computed.
+  while (!std::filesystem::exists(tmp.path("evals")))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   {
     const calib::CoreSlots::Held third(cores);
     CHECK(done.load() == 0);
@@ -71,4 +77,11 @@ TEST_CASE("lab test model: a search waiting for a spec another computes lends it
   REQUIRE(a.sigma_u.size() == 1);
   CHECK(b.sigma_u == a.sigma_u);
   CHECK(b.bulk_density == a.bulk_density);
+  // A finished run is read back without a core: with none free, the evaluation still returns.
+  const calib::CoreSlots::Held c1(cores), c2(cores);
+  calib::CoreSlots::Held none(cores, false);
+  calib::ModelInput again = in;
+  again.core = &none;
+  CHECK(model.evaluate(again, 1).sigma_u == a.sigma_u);
+  CHECK_FALSE(none.held());
 }
