@@ -121,8 +121,8 @@ Bed make_bed(const Workload& w) {
   if (placed.size() < bodies) throw std::runtime_error("bench: could not place all bodies");
   for (const auto& p : placed) world.add_body(tid, p.position, p.orientation, Vec3(0, 0, -0.5));
 
-  std::printf("settling %zu bodies (%zu spheres) in a %.1f mm cylinder ...\n", bodies, world.spheres().size(),
-              2e3 * mould_radius);
+  std::printf("settling %zu bodies (%zu spheres) in a %.1f mm cylinder on %d threads ...\n", bodies,
+              world.spheres().size(), 2e3 * mould_radius, omp_get_max_threads());
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   const double ke_threshold = 1e-5 * static_cast<double>(bodies) / 10000.0; // the paper's 1e-5 J at 10,000
@@ -227,7 +227,9 @@ int bench(const Args& args) {
   const long repeat = a.integer("repeat", 1, 1, 100);
   const Workload w{wl[0], static_cast<std::size_t>(a.integer("spheres", 20000, 2, 100000000)),
                    a.number("surface-energy", 8.0)};
-  omp_set_num_threads(*std::max_element(threads.begin(), threads.end())); // the untimed settle
+  // The untimed pour on every core: the settled bed does not depend on the thread count (the
+  // kernel is bitwise thread-count independent), and a 320,000-sphere pour takes hours on one.
+  omp_set_num_threads(std::max(omp_get_max_threads(), *std::max_element(threads.begin(), threads.end())));
 
   Bed bed = settled_bed(w, a.get("bed", ""));
   World& world = bed.world;
