@@ -58,7 +58,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   // Waiting here for another search that computes this spec holds no core; neither does reading
   // back a finished run.
   const std::lock_guard<std::mutex> in_folder(*folder_lock);
-  if (in.core && !std::filesystem::exists(std::filesystem::path(dir) / "summary.json")) in.core->acquire();
+  if (in.core && !lab::ept_finished(dir)) in.core->acquire();
   lab::RunOptions options;
   options.output_dir = dir;
   options.quiet = !progress_;

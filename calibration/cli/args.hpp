@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -40,26 +41,34 @@ struct ParsedArgs {
                                           std::to_string(hi) + "]");
     return static_cast<long>(v);
   }
-  /// "20,40,60" -> {20, 40, 60}; each in [lo, hi].
-  std::vector<double> numbers(const std::string& k, double lo, double hi) const {
-    std::vector<double> out;
-    const auto it = options.find(k);
-    if (it == options.end()) return out;
-    const std::string& text = it->second;
-    for (std::size_t start = 0; start <= text.size();) {
-      const std::size_t end = std::min(text.find(',', start), text.size());
-      const std::string item = text.substr(start, end - start);
-      char* stop = nullptr;
-      const double v = std::strtod(item.c_str(), &stop);
-      if (item.empty() || *stop != '\0' || !(v >= lo && v <= hi))
-        throw dem::InputError("--" + k, "expected comma-separated numbers in [" + dem::format_number(lo) +
-                                            ", " + dem::format_number(hi) + "], got '" + text + "'");
-      out.push_back(v);
-      start = end + 1;
-    }
-    return out;
-  }
+  /// "20,40,60" -> {20, 40, 60}; each in [lo, hi]; empty if the option is absent.
+  std::vector<double> numbers(const std::string& k, double lo, double hi) const;
 };
+
+/// "1,2.5" -> {1, 2.5}; nothing if an item is empty or not a number.
+inline std::optional<std::vector<double>> number_list(const std::string& text) {
+  std::vector<double> out;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    char* stop = nullptr;
+    const double v = std::strtod(item.c_str(), &stop);
+    if (item.empty() || *stop != '\0') return std::nullopt;
+    out.push_back(v);
+    start = end + 1;
+  }
+  return out;
+}
+
+inline std::vector<double> ParsedArgs::numbers(const std::string& k, double lo, double hi) const {
+  const auto it = options.find(k);
+  if (it == options.end()) return {};
+  const auto v = number_list(it->second);
+  if (!v || !std::all_of(v->begin(), v->end(), [&](double x) { return x >= lo && x <= hi; }))
+    throw dem::InputError("--" + k, "expected comma-separated numbers in [" + dem::format_number(lo) + ", " +
+                                        dem::format_number(hi) + "], got '" + it->second + "'");
+  return *v;
+}
 
 inline ParsedArgs parse_args(const Args& args, const std::set<std::string>& known) {
   ParsedArgs p;

@@ -175,20 +175,12 @@ TimedRun timed_compression(Bed settled, std::uint64_t steps) {
 
 /// "1,2" -> {1, 2}; each in [1, 1024].
 std::vector<int> thread_counts(const std::string& text) {
-  std::vector<int> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t end = std::min(text.find(',', start), text.size());
-    const std::string item = text.substr(start, end - start);
-    char* stop = nullptr;
-    const long v = std::strtol(item.c_str(), &stop, 10);
-    if (item.empty() || *stop != '\0' || v < 1 || v > 1024)
-      throw dem::InputError(
-          "--threads", "expected a thread count or a comma-separated list (e.g. 1,2), got '" + text + "'");
-    out.push_back(static_cast<int>(v));
-    start = end + 1;
-  }
-  return out;
+  const auto v = number_list(text);
+  const auto count = [](double x) { return x >= 1 && x <= 1024 && x == static_cast<int>(x); };
+  if (!v || !std::all_of(v->begin(), v->end(), count))
+    throw dem::InputError("--threads",
+                          "expected a thread count or a comma-separated list (e.g. 1,2), got '" + text + "'");
+  return {v->begin(), v->end()};
 }
 
 /// What identifies a settled bed: a saved bed is reused only for the same workload.

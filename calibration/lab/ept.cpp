@@ -144,6 +144,10 @@ std::string label_of(const TestSpec& spec, const std::string& test) {
 
 } // namespace
 
+bool ept_finished(const std::string& dir) {
+  return fs::exists(fs::path(dir) / "summary.json");
+}
+
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   if (spec.sigma_1.empty())
     throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");
@@ -152,8 +156,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   output::prepare(dir, spec, "ept");
   // A finished run (of this configuration: prepare checked) is read back. Its summary holds
   // every result, and a folder carried to another checkout keeps no checkpoint to rebuild it.
-  if (const auto done = fs::path(dir) / "summary.json"; fs::exists(done))
-    return dem::io::read_json_file(done.string());
+  if (ept_finished(dir)) return dem::io::read_json_file((fs::path(dir) / "summary.json").string());
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);

@@ -28,6 +28,10 @@ struct RunOptions {
   double progress_every_s = 10.0; // wall seconds between progress lines
 };
 
+/// Whether `dir` holds a finished flow-function test (its summary.json), which run_ept reads
+/// back instead of rerunning.
+bool ept_finished(const std::string& dir);
+
 /// Runs or resumes the flow-function test of `spec` (unscaled: its fidelity is applied here)
 /// and returns the summary, also written to output_dir/summary.json. Throws InputError if the
 /// folder holds a run of another spec, std::runtime_error (naming the stage) if a stage fails.
