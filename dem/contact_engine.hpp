@@ -244,17 +244,20 @@ public:
         const Vec3 normal = d / dist;
         const ContactGeometry g{reach - dist, s.radius[i], s.radius[j], effective(s.radius[i], s.radius[j]),
                                 effective(s.body_mass[i], s.body_mass[j])};
-        const Vec3 arm_1 = (s.radius[i] - 0.5 * g.overlap) * normal; // sphere centre -> contact point
-        const Vec3 arm_2 = arm_1 - d;
+        // The contact point is mid-overlap on the line of centres: arm_1 n from centre i and
+        // -arm_2 n from centre j, so omega_i x (arm_1 n) - omega_j x (-arm_2 n) and the two
+        // torques each take one cross product with n.
+        const double arm_1 = s.radius[i] - 0.5 * g.overlap, arm_2 = s.radius[j] - 0.5 * g.overlap; // m
         const Vec3 v_rel =
-            (s.velocity[i] + s.omega[i].cross(arm_1)) - (s.velocity[j] + s.omega[j].cross(arm_2));
+            (s.velocity[i] - s.velocity[j]) + (arm_1 * s.omega[i] + arm_2 * s.omega[j]).cross(normal);
         const auto r =
             law_.evaluate(g, normal, v_rel, s.omega[i] - s.omega[j], friction_, dt, pair_history_[p]);
         pair_history_[p] = r.history;
         pair_touching_[p] = 1;
+        const Vec3 n_cross_f = normal.cross(r.force);
         row_force += r.force;
-        row_torque += arm_1.cross(r.force) + r.rolling_torque;
-        partner_load_[p] = {r.force, arm_2.cross(-r.force) - r.rolling_torque};
+        row_torque += arm_1 * n_cross_f + r.rolling_torque;
+        partner_load_[p] = {r.force, arm_2 * n_cross_f - r.rolling_torque};
         ++pair_contacts;
         max_rel = std::max(max_rel, g.overlap / std::min(s.radius[i], s.radius[j]));
       }
@@ -290,14 +293,14 @@ public:
           continue;
         }
         const ContactGeometry g{c.overlap, s.radius[i], wall_radius, s.radius[i], s.body_mass[i]};
-        const Vec3 arm = (s.radius[i] - 0.5 * c.overlap) * c.normal;
-        const Vec3 v_rel = s.velocity[i] + s.omega[i].cross(arm) - wall.velocity;
+        const double arm = s.radius[i] - 0.5 * c.overlap; // m, centre -> contact point along the normal
+        const Vec3 v_rel = s.velocity[i] + arm * s.omega[i].cross(c.normal) - wall.velocity;
         const auto r = law_.evaluate(g, c.normal, v_rel, s.omega[i], wall.friction, dt, wall_history_[w][i]);
         wall_history_[w][i] = r.history;
         wall_touching_[w][i] = 1;
         wall_force_[w][i] = r.force;
         f += r.force;
-        t += arm.cross(r.force) + r.rolling_torque;
+        t += arm * c.normal.cross(r.force) + r.rolling_torque;
         ++wall_contacts;
         max_rel = std::max(max_rel, c.overlap / s.radius[i]);
       }

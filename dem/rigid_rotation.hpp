@@ -27,7 +27,7 @@ inline bool equal_moments(double a, double b) {
 // sin and cos of x. Per-step rotation angles are small (|omega| dt << 1), where truncated Taylor
 // series are exact to roundoff (first omitted terms x^11/11! and x^12/12! below 3e-19 for
 // |x| < 0.1) and cheaper than the library calls.
-inline void sin_cos(double x, double& s, double& c) {
+DEM_ALWAYS_INLINE void sin_cos(double x, double& s, double& c) {
   if (std::abs(x) < 0.1) {
     const double x2 = x * x;
     s = x + x * x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880))));

@@ -129,7 +129,9 @@ std::size_t World::add_wall(Wall w) {
   return walls_.size() - 1;
 }
 
-Vec3 World::body_angular_velocity(std::size_t b) const {
+// Forced inline into step(), where the rotation kind is already known: as calls, with their
+// re-dispatch on the kind, the two were 5 % of a sphere bed's instructions (callgrind).
+DEM_ALWAYS_INLINE Vec3 World::body_angular_velocity(std::size_t b) const {
   const RotationKind kind = bodies_.rotation_kind[b];
   if (kind == RotationKind::centred_sphere)
     return bodies_.angular_momentum[b] * bodies_.inverse_inertia[b].x();
@@ -145,7 +147,7 @@ Vec3 World::axial_angular_velocity(std::size_t b, int s, const Vec3& axis) const
   return axisymmetric_angular_velocity(axis, bodies_.angular_momentum[b], inv[s], inv[(s + 1) % 3]);
 }
 
-void World::update_spheres(std::size_t b) {
+DEM_ALWAYS_INLINE void World::update_spheres(std::size_t b) {
   const RotationKind kind = bodies_.rotation_kind[b];
   if (kind != RotationKind::centred_sphere && kind != RotationKind::general) {
     const int k = axial_index(kind);

@@ -10,8 +10,9 @@ struct RollingModelA {
   /// load: the normal load of the contact (N), the same one that sets the Coulomb limit.
   DEM_ALWAYS_INLINE static Vec3 torque(double rolling_friction, double rolling_radius, double load,
                                        const Vec3& relative_omega) {
+    if (rolling_friction == 0) return Vec3::Zero();
     const double w2 = relative_omega.squaredNorm();
-    if (rolling_friction == 0 || w2 == 0) return Vec3::Zero();
+    if (w2 == 0) return Vec3::Zero();
     return (-rolling_friction * rolling_radius * load / std::sqrt(w2)) * relative_omega;
   }
 };
