@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <omp.h>
+
 namespace calidem::calib {
 
 LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
@@ -63,6 +65,19 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   options.output_dir = dir;
   options.quiet = !progress_;
   options.records = false;
+  // With the study's threads left to calidem (0), the run also computes on the cores no other
+  // evaluation holds (core_slots.hpp), on as many more threads, until one is wanted.
+  const int own_threads = omp_get_max_threads();
+  if (in.core && threads_ == 0)
+    options.rebalance = [&] { omp_set_num_threads(own_threads * in.core->rebalance()); };
+  struct ThreadsBack { // the borrowed cores and this thread's count back, however the run ends
+    CoreSlots::Held* core;
+    int threads;
+    ~ThreadsBack() {
+      if (core) core->give_back_borrowed();
+      omp_set_num_threads(threads);
+    }
+  } const back{in.core, own_threads};
   const nlohmann::json summary = lab::run_ept(spec, options);
   ModelOutputs out;
   for (const auto& level : summary.at("levels")) {

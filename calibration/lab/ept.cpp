@@ -160,12 +160,14 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);
+  runner.set_rebalance(options.rebalance);
 
   // One branch: unload, remove the mould, relax, crush (from a copy of the loading path).
   const auto run_branch = [&](int k, Cell cell, const PathState& state) {
     const double sigma = run.sigma_1[static_cast<std::size_t>(k)];
     StageRunner branch(label_of(spec, "ept") + "[" + dem::format_number(sigma / 1e3) + " kPa]", run.protocol,
                        options.quiet, options.progress_every_s);
+    branch.set_rebalance(options.rebalance);
     auto record = output::open_record(options, "level_" + std::to_string(k) + ".h5", run);
     branch.set_record(record.get());
     Curve unloading, crushing;

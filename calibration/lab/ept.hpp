@@ -9,6 +9,7 @@
 // the furthest checkpoint of the loading path, skipping finished branches.
 #include "calibration/lab/spec.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +27,9 @@ struct RunOptions {
   bool quiet = false;             // no progress lines
   bool records = true;            // HDF5 time series and snapshots of every phase
   double progress_every_s = 10.0; // wall seconds between progress lines
+  // Called every 1,000 steps and between fill batches, on the thread that runs the test: it may
+  // change that thread's OpenMP thread count, which does not change the results (optional).
+  std::function<void()> rebalance;
 };
 
 /// Whether `dir` holds a finished flow-function test (its summary.json), which run_ept reads

@@ -19,6 +19,7 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
   output::prepare(dir, spec, "k0");
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner("k0[" + spec.name + "]", run.protocol, options.quiet, options.progress_every_s);
+  runner.set_rebalance(options.rebalance);
   const std::string rested = (fs::path(dir) / "checkpoints" / "rested.h5").string();
   nlohmann::json stages = nlohmann::json::array();
   std::optional<Cell> cell;

@@ -91,6 +91,7 @@ std::vector<StageLog> fill_and_rest(Cell& cell, const TestSpec& spec, StageRunne
       std::ostringstream s;
       s << placed << " of " << total << " particles placed, packing top " << 1e3 * c.packing_top() << " mm";
       runner.report(c, "fill", s.str());
+      runner.rebalance();
       const double e = c.specific_kinetic_energy();
       if (!(e < spec.protocol.max_specific_energy))
         throw std::runtime_error("stage 'fill' failed: the kinetic energy exploded (" +

@@ -60,6 +60,7 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
       log.ended = after_step(cell);
       if (!log.ended.empty()) break;
       if (log.steps % energy_check == 0) {
+        rebalance();
         const double e = w.kinetic_energy() / mass;
         if (!(e < protocol_.max_specific_energy)) {
           std::ostringstream s;

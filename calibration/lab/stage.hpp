@@ -78,7 +78,14 @@ public:
   /// into `record` (nullptr: none). Not owned.
   void set_record(dem::io::RunRecord* record) { record_ = record; }
 
+  /// A hook run() calls every 1,000 steps (RunOptions::rebalance); rebalance() calls it now.
+  void set_rebalance(std::function<void()> hook) { rebalance_ = std::move(hook); }
+  void rebalance() const {
+    if (rebalance_) rebalance_();
+  }
+
 private:
+  std::function<void()> rebalance_;
   dem::io::RunRecord* record_ = nullptr;
   std::string label_;
   ProtocolSpec protocol_;

@@ -241,6 +241,35 @@ TEST_CASE("core slots: a search that gives its core back early lets a third comp
   CHECK(one.held());
 }
 
+TEST_CASE(
+    "core slots: a computing evaluation borrows the idle cores and gives them back when one is wanted") {
+  calib::CoreSlots cores(3);
+  calib::CoreSlots::Held first(cores);
+  CHECK(first.rebalance() == 3); // nobody else: all three cores
+  CHECK(first.borrowed() == 2);
+  std::atomic<bool> second_holds{false};
+  std::thread second([&] {
+    const calib::CoreSlots::Held core(cores); // waits: every core is taken
+    second_holds = true;
+    while (second_holds) std::this_thread::yield();
+  });
+  // The first gives its borrowed cores back at its next rebalance once the second waits (the
+  // test would hang otherwise), then borrows only the one left over.
+  while (!second_holds) {
+    first.rebalance();
+    std::this_thread::yield();
+  }
+  CHECK(first.rebalance() == 2);
+  second_holds = false;
+  second.join();
+  first.release(); // the borrowed core goes back with the held one
+  CHECK(first.borrowed() == 0);
+  const calib::CoreSlots::Held a(cores), b(cores), c(cores); // all three are free again
+  CHECK(c.held());
+  calib::CoreSlots::Held none(cores, false);
+  CHECK(none.rebalance() == 1); // holding no core, it borrows none
+}
+
 TEST_CASE("resume: an interrupted calibration continues from the history to the same result") {
   test::TempDir dir;
   json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));

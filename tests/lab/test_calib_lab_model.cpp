@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <omp.h>
+
 using namespace calidem;
 
 TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 and a repeat is read back") {
@@ -84,4 +86,52 @@ TEST_CASE("lab test model: only the search that computes a spec holds a core") {
   again.core = &none;
   CHECK(model.evaluate(again, 1).sigma_u == a.sigma_u);
   CHECK_FALSE(none.held());
+}
+
+TEST_CASE(
+    "lab test model: a lone evaluation borrows the idle core and gives it back when another is wanted") {
+  test::TempDir tmp;
+  const nlohmann::json overrides = {
+      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
+  // threads 0: the study leaves the thread count to calidem, so the run may borrow.
+  const calib::LabTestModel lender("full", overrides, 0, tmp.path("evals"), "study.json.test_spec");
+  const calib::LabTestModel fixed("full", overrides, 1, tmp.path("fixed"), "study.json.test_spec");
+  calib::ModelInput in;
+  in.contact.surface_energy = 8;
+  in.sigma_1 = {15e3};
+  in.k0_stress = 10e3;
+  calib::CoreSlots cores(2);
+  std::atomic<bool> done{false};
+  calib::ModelOutputs borrowed;
+  std::thread search([&] {
+    omp_set_num_threads(1); // one thread per core token, as a calibration's search threads
+    calib::CoreSlots::Held core(cores, false);
+    calib::ModelInput mine = in;
+    mine.core = &core;
+    borrowed = lender.evaluate(mine, 1);
+    CHECK(core.borrowed() == 0);       // given back at the end of the run
+    CHECK(omp_get_max_threads() == 1); // and this thread's count restored
+    done = true;
+  });
+  // Once it computes it holds both cores (borrowed at its first check); a second evaluation
+  // waiting for one gets it back while the run goes on (the run lasts seconds).
+  bool both_taken = false;
+  while (!done && !both_taken) {
+    {
+      calib::CoreSlots::Held probe(cores, false); // given back at once, so the run can borrow it
+      both_taken = std::filesystem::exists(tmp.path("evals")) && !probe.try_acquire();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  CHECK(both_taken);
+  {
+    const calib::CoreSlots::Held second(cores); // waits for the core the run gives back
+    CHECK(second.held());
+    CHECK_FALSE(done.load());
+  }
+  search.join();
+  // Every core is free again, and the thread counts did not change the result.
+  const calib::CoreSlots::Held c1(cores), c2(cores);
+  calib::ModelInput plain = in; // no core sharing
+  CHECK(fixed.evaluate(plain, 1).sigma_u == borrowed.sigma_u);
 }

@@ -6,6 +6,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <omp.h>
 #include <vector>
@@ -15,9 +16,11 @@ using namespace testing_worlds;
 
 namespace {
 
-/// 150 adhesive paired particles raining into an 8 mm cylinder onto a frictional base.
+/// 150 adhesive paired particles raining into an 8 mm cylinder onto a frictional base, on
+/// `threads` threads, or on changing thread counts (1, 2, 3 in turn every 1,000 steps: what a
+/// calibration does when an evaluation borrows idle cores) for threads = 0.
 std::vector<double> settle_small_bed(int threads, double skin, int* builds = nullptr) {
-  omp_set_num_threads(threads);
+  omp_set_num_threads(std::max(threads, 1));
   WorldSettings s = settings(2.5e-6, Vec3(0, 0, -9.81));
   s.skin = skin;
   s.parallel_threshold = 0; // small as it is, this bed must run on every thread
@@ -28,7 +31,10 @@ std::vector<double> settle_small_bed(int threads, double skin, int* builds = nul
   Rng rng(42);
   for (const auto& p : random_placements({0, 0, 4e-3, 1.3e-3, 2.0e-2}, w.templates()[t], 150, 1e-5, rng))
     w.add_body(t, p.position, p.orientation, Vec3(0, 0, -0.3));
-  w.run(12000); // 30 ms: the particles land and collide
+  for (int k = 0; k < 12; ++k) { // 30 ms: the particles land and collide
+    if (threads == 0) omp_set_num_threads(1 + k % 3);
+    w.run(1000);
+  }
   CHECK(w.contact_stats().sphere_contacts > 50);
   if (builds) *builds = static_cast<int>(w.neighbor_list_builds());
   const int max_threads = omp_get_num_procs();
@@ -44,6 +50,7 @@ TEST_CASE("1, 2 and 3 threads give identical bytes") {
   const auto three = settle_small_bed(3, 0.0);
   CHECK(same_bytes(one, two));
   CHECK(same_bytes(one, three));
+  CHECK(same_bytes(one, settle_small_bed(0, 0.0))); // the thread count changed during the run
 }
 
 TEST_CASE("contact history survives neighbour-list rebuilds: the skin does not change the result") {
