@@ -245,7 +245,14 @@ public:
     nlopt::opt opt(alg, static_cast<unsigned>(n));
     opt.set_lower_bounds(std::vector<double>(n, 0.0));
     opt.set_upper_bounds(std::vector<double>(n, 1.0));
-    opt.set_maxeval(st.max_evaluations);
+    // NLopt's first call is its start point. For a local stage after a global one that is the
+    // best point found, already evaluated (read back at no cost): it does not count against the
+    // stage's budget, so max_evaluations new points are searched.
+    const bool start_evaluated =
+        stage == Stage::local && std::any_of(all_.begin(), all_.end(), [&](const EvaluationRecord& r) {
+          return r.ok && r.stage != Stage::replicate && r.x == x;
+        });
+    opt.set_maxeval(st.max_evaluations + (start_evaluated ? 1 : 0));
     if (st.xtol_rel > 0) opt.set_xtol_rel(st.xtol_rel);
     if (st.ftol_rel > 0) opt.set_ftol_rel(st.ftol_rel);
     if (st.ftol_abs > 0) opt.set_ftol_abs(st.ftol_abs);

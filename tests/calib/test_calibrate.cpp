@@ -183,6 +183,31 @@ TEST_CASE("independent problems run at once and give the same result as one afte
   CHECK(r.report["moisture"] == serial.report["moisture"]);
 }
 
+TEST_CASE("a local stage after a global one searches its full budget of new points") {
+  // NLopt starts Sbplx at the global stage's best point, which is read back, not counted.
+  test::TempDir dir;
+  const test::TruePoint truth;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
+  j["parameters"] = json::array({j["parameters"][0]});
+  j["fixed"]["sliding_friction"] = truth.sliding_friction;
+  j["fixed"]["k1"] = truth.k1;
+  j["search"] = {{"global", {{"algorithm", "DIRECT_L"}, {"max_evaluations", 8}}},
+                 {"local", {{"algorithm", "SBPLX"}, {"max_evaluations", 6}, {"initial_step", 0.05}}}};
+  const calib::StandinModel model;
+  const auto r = calib::calibrate(study_of(j, dir), model, {dir.path("runs"), -1, false, 1});
+  REQUIRE(r.complete);
+  for (const auto& problem : r.report["problems"]) {
+    const auto& stages = problem["stages"];
+    REQUIRE(stages.size() == 2);
+    CHECK(stages[0]["evaluations"] == 8);
+    CHECK(stages[1]["evaluations"] == 7); // the start point again, then 6 new ones
+  }
+  // Without a global stage the start point is new and counts.
+  j["search"]["global"] = {{"algorithm", "none"}, {"max_evaluations", 0}};
+  const auto alone = calib::calibrate(study_of(j, dir), model, {dir.path("alone"), -1, false, 1});
+  for (const auto& problem : alone.report["problems"]) CHECK(problem["stages"][0]["evaluations"] == 6);
+}
+
 TEST_CASE("plan_concurrency: workers and DEM threads for the cores") {
   using calib::plan_concurrency;
   CHECK(plan_concurrency(4, 2, 0).workers == 2); // 0 threads per evaluation: one core each
