@@ -44,6 +44,10 @@ std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::
                                               ro);
 }
 
+std::string summary_path(const std::string& dir) {
+  return (fs::path(dir) / "summary.json").string();
+}
+
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test) {
   fs::create_directories(fs::path(dir) / "checkpoints");
   const std::string path = (fs::path(dir) / "config.json").string();
@@ -145,7 +149,7 @@ std::string label_of(const TestSpec& spec, const std::string& test) {
 } // namespace
 
 bool ept_finished(const std::string& dir) {
-  return fs::exists(fs::path(dir) / "summary.json");
+  return fs::exists(output::summary_path(dir));
 }
 
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
@@ -156,7 +160,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   output::prepare(dir, spec, "ept");
   // A finished run (of this configuration: prepare checked) is read back. Its summary holds
   // every result, and a folder carried to another checkout keeps no checkpoint to rebuild it.
-  if (ept_finished(dir)) return dem::io::read_json_file((fs::path(dir) / "summary.json").string());
+  if (ept_finished(dir)) return dem::io::read_json_file(output::summary_path(dir));
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);
@@ -304,7 +308,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
         {"steps", cost.steps},
         {"note", "sum over stages; a resumed run adds its parts"}}},
   };
-  output::write_json((fs::path(dir) / "summary.json").string(), summary);
+  output::write_json(output::summary_path(dir), summary);
   return summary;
 }
 

@@ -49,6 +49,8 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 
 // Shared with the K0 test: the output folder's bookkeeping.
 namespace output {
+/// dir/summary.json: a finished test's results.
+std::string summary_path(const std::string& dir);
 /// Creates the folder; writes config.json, or checks that the existing one holds `spec`.
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test);
 /// Writes JSON to path via a temporary file and a rename, so a killed run never leaves half a file.

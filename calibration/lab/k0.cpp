@@ -65,7 +65,7 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
       {"stages", stages},
       {"cost", {{"wall_s", cost.wall_s}, {"steps", cost.steps}}},
   };
-  output::write_json((fs::path(dir) / "summary.json").string(), summary);
+  output::write_json(output::summary_path(dir), summary);
   return summary;
 }
 
