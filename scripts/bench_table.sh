@@ -20,8 +20,13 @@ for w in A B; do
     --bed "$beds/$w-20000.h5"
 done
 
-echo "== scaling of workload A, 1 thread: about 1e8 sphere-steps per run, median of 3"
+# The same number of steps at every size, so that every run sees the same schedule of list
+# rebuilds (the platen's half-skin travel, about every 1,400 steps) and body re-sorts (every
+# 1,000 steps): with a fixed number of sphere-steps instead, a 320,000-sphere run of 312 steps
+# would see none of them and a 5,000-sphere run of 20,000 steps twenty.
+scaling_steps=${SCALING_STEPS:-2000}
+echo "== scaling of workload A, 1 thread: $scaling_steps steps per run, median of 3"
 for n in $sizes; do
-  "$calidem" bench --workload A --spheres "$n" --steps $((100000000 / n)) --threads 1 --repeat 3 \
+  "$calidem" bench --workload A --spheres "$n" --steps "$scaling_steps" --threads 1 --repeat 3 \
     --bed "$beds/A-$n.h5"
 done
