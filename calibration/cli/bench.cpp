@@ -233,7 +233,11 @@ int bench(const Args& args) {
                                          {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
 
   const double n_spheres = static_cast<double>(world.spheres().size());
-  for (const int t : threads) {
+  for (std::size_t ti = 0; ti < threads.size(); ++ti) {
+    const int t = threads[ti];
+    // The last run of the last entry times the bed itself; by position, since a list such as
+    // 1,2,1,2 repeats its last thread count.
+    const bool last_entry = ti + 1 == threads.size();
     omp_set_num_threads(t);
     std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %d threads, %ld runs\n",
                 w.name, world.bodies().size(), world.spheres().size(),
@@ -241,7 +245,7 @@ int bench(const Args& args) {
                 table2_time_step, t, repeat);
     std::vector<TimedRun> runs;
     for (long r = 0; r < repeat; ++r) {
-      const bool last = t == threads.back() && r + 1 == repeat;
+      const bool last = last_entry && r + 1 == repeat;
       runs.push_back(last ? timed_compression(std::move(bed), steps) : timed_compression(bed, steps));
       std::printf("  run %ld: %.3f s, %.3f million sphere-steps/s\n", r + 1, runs.back().wall_s,
                   n_spheres * static_cast<double>(steps) / runs.back().wall_s / 1e6);
@@ -259,7 +263,7 @@ int bench(const Args& args) {
     std::printf("  top platen stress        %.3f kPa (at the end)\n", median.platen_stress / 1e3);
     std::printf("  peak memory              %.1f MB (whole process so far)\n", peak_memory_mb());
     std::printf("  resident memory          %.1f MB (end of the last run%s)\n", last_resident_mb,
-                t == threads.back() ? ", which timed the bed itself: one bed" : ", a copy beside the bed");
+                last_entry ? ", which timed the bed itself: one bed" : ", a copy beside the bed");
     std::printf("  threads                  %d\n", t);
     std::fflush(stdout);
   }
