@@ -95,3 +95,11 @@ add_test(NAME cli:plot-sensitivity
                  -P ${CLI_DIR}/check_plot.cmake)
 set_tests_properties(cli:plot-calibration cli:plot-calibration-no-history cli:plot-calibration-missing-field
                      cli:plot-map cli:plot-sensitivity PROPERTIES LABELS cli)
+
+# `calidem bench` with a thread list that repeats its last count: every entry must time the
+# poured bed (before 826e803 the bed was handed over at the first entry equal to the last count,
+# and the later entries timed an empty world).
+add_test(NAME cli:bench-repeated-thread-count
+         COMMAND $<TARGET_FILE:calidem> bench --workload A --spheres 500 --steps 5 --threads 1,2,1 --repeat 1)
+set_tests_properties(cli:bench-repeated-thread-count PROPERTIES LABELS cli FAIL_REGULAR_EXPRESSION
+                                                                 "workload A: 0 bodies")
