@@ -266,7 +266,7 @@ public:
     }
 
     // 2. Wall forces into per-sphere slots, and 3. the per-sphere sums in fixed order.
-#pragma omp parallel for if (n > parallel_threshold) schedule(static) reduction(+ : wall_contacts) reduction(max : max_rel)
+#pragma omp parallel for if (n > parallel_threshold) schedule(dynamic, 512) reduction(+ : wall_contacts) reduction(max : max_rel)
     for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<Index>(ii);
       Vec3 f = s.force[i], t = s.torque[i]; // the row's sums
@@ -319,7 +319,7 @@ private:
     const std::size_t n = s.size(), blocks = (n + block - 1) / block;
     std::vector<WallLoad> partial(blocks);
     const auto nb = static_cast<std::int64_t>(blocks);
-#pragma omp parallel for if (static_cast <std::int64_t>(n) > parallel_threshold) schedule(static)
+#pragma omp parallel for if (static_cast <std::int64_t>(n) > parallel_threshold) schedule(dynamic, 1)
     for (std::int64_t b = 0; b < nb; ++b) {
       WallLoad l;
       const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * block);

@@ -127,7 +127,7 @@ bool NeighborList::needs_rebuild(const std::vector<Vec3>& position, std::int64_t
   const double limit2 = 0.25 * skin_ * skin_;
   const auto n = static_cast<std::int64_t>(position.size());
   bool moved = false;
-#pragma omp parallel for if (n > parallel_threshold) schedule(static) reduction(|| : moved)
+#pragma omp parallel for if (n > parallel_threshold) schedule(dynamic, 2048) reduction(|| : moved)
   for (std::int64_t i = 0; i < n; ++i)
     moved = moved || (position[i] - reference_position_[i]).squaredNorm() > limit2;
   return moved;

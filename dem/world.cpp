@@ -340,7 +340,7 @@ void World::compute_forces(double dt) {
   const std::int64_t parallel_threshold = settings_.parallel_threshold;
   stats_ = engine_->compute(list_, near_walls_, spheres_, walls_, dt, parallel_threshold);
   const auto nb = static_cast<std::int64_t>(bodies_.size());
-#pragma omp parallel for if (nb > parallel_threshold) schedule(static)
+#pragma omp parallel for if (nb > parallel_threshold) schedule(dynamic, 1024)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
     Vec3 f = bodies_.mass[b] * settings_.gravity, t = Vec3::Zero();
@@ -365,7 +365,11 @@ void World::step() {
   const std::int64_t parallel_threshold = settings_.parallel_threshold;
   const double dt = settings_.time_step, half = 0.5 * dt;
   const auto nb = static_cast<std::int64_t>(bodies_.size());
-#pragma omp parallel for if (nb > parallel_threshold) schedule(static)
+  // Every per-step loop hands out chunks dynamically rather than halves: the cores of a
+  // virtual machine need not run at one speed (the two vCPUs of the benchmark machine, pinned,
+  // did 5.5 and 4.4 million sphere-steps/s), and a static split waits for the slower one at
+  // every barrier. Each body's update is independent, so the result does not depend on it.
+#pragma omp parallel for if (nb > parallel_threshold) schedule(dynamic, 1024)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
     bodies_.velocity[b] += (half * bodies_.inverse_mass[b]) * bodies_.force[b];
@@ -407,7 +411,7 @@ void World::step() {
     rebuild(reorder);
   compute_forces(dt);
 
-#pragma omp parallel for if (nb > parallel_threshold) schedule(static)
+#pragma omp parallel for if (nb > parallel_threshold) schedule(dynamic, 1024)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
     bodies_.velocity[b] += (half * bodies_.inverse_mass[b]) * bodies_.force[b];
