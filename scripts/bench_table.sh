@@ -20,6 +20,18 @@ for w in A B; do
     --bed "$beds/$w-20000.h5"
 done
 
+# The cores of a virtual machine need not run at one speed (on the benchmark machine the two
+# vCPUs, pinned, differed by up to 25 %), so the two-thread figure is also set against the sum
+# of what each core does alone: that sum is the ideal two-thread throughput on this machine.
+if command -v taskset >/dev/null && [ "${PINNED:-1}" != 0 ]; then
+  echo "== workload A, 20,000 spheres, 1 thread pinned to each CPU (taskset), $steps steps, median of 3"
+  for cpu in $(seq 0 $(($(nproc) - 1))); do
+    echo "-- CPU $cpu"
+    taskset -c "$cpu" "$calidem" bench --workload A --spheres 20000 --steps "$steps" --threads 1 --repeat 3 \
+      --bed "$beds/A-20000.h5"
+  done
+fi
+
 # The same number of steps at every size, so that every run sees the same schedule of list
 # rebuilds (the platen's half-skin travel, about every 1,400 steps) and body re-sorts (every
 # 1,000 steps): with a fixed number of sphere-steps instead, a 320,000-sphere run of 312 steps
