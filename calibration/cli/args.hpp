@@ -86,4 +86,11 @@ inline ParsedArgs parse_args(const Args& args, const std::set<std::string>& know
   return p;
 }
 
+/// The command as typed (for a report's `command` field): "calidem NAME" and the arguments.
+inline std::string command_line(const std::string& name, const Args& args) {
+  std::string command = "calidem " + name;
+  for (const auto& s : args) command += " " + s;
+  return command;
+}
+
 } // namespace calidem::cli

@@ -35,9 +35,7 @@ int calibrate(const Args& args) {
                 r.computed, r.replayed);
     return 3;
   }
-  std::string command = "calidem calibrate";
-  for (const auto& s : args) command += " " + s;
-  r.report["command"] = command;
+  r.report["command"] = command_line("calibrate", args);
   fs::create_directories(out);
   const std::string file = (fs::path(out) / "report.json").string();
   lab::output::write_json(file, r.report);

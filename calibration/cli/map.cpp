@@ -7,6 +7,7 @@
 #include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
 #include "calibration/lab/ept.hpp"
+#include "calibration/lab/provenance.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -22,6 +23,8 @@ int map(const Args& args) {
   const auto m = calib::fit_surface_energy_map(calib::map_points_from_report(report, file));
   nlohmann::json j = m.to_json();
   j["report"] = file;
+  j["command"] = command_line("map", args);
+  j["provenance"] = lab::provenance();
   const std::string out = a.get("output", (fs::path(file).parent_path() / "map.json").string());
   lab::output::write_json(out, j);
   std::printf("surface energy map from %zu moisture contents, supported on [%g, %g] %% -> %s\n",
@@ -79,6 +82,8 @@ int predict(const Args& args) {
     j["model"] = report.value("model", std::string());
     j["fidelity"] = report.value("fidelity", nlohmann::json());
   }
+  j["command"] = command_line("predict", args);
+  j["provenance"] = lab::provenance();
   if (a.has("output")) lab::output::write_json(a.get("output", ""), j);
   std::printf("%s\n", j.dump(2).c_str());
   return 0;

@@ -23,9 +23,7 @@ int report(const Args& args) {
   const std::string runs = a.get("runs", (fs::path("runs") / name).string());
   const std::string out = a.get("output", (fs::path("reports") / name).string());
   auto r = report::study_report(study, file, runs);
-  std::string command = "calidem report";
-  for (const auto& s : args) command += " " + s;
-  r["command"] = command;
+  r["command"] = command_line("report", args);
   fs::create_directories(out);
   for (const auto& c : r["cases"]) {
     if (!c["complete"].get<bool>()) continue;

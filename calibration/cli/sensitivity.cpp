@@ -30,9 +30,7 @@ int sensitivity(const Args& args) {
         (fs::path(a.get("runs", (fs::path("runs") / s.name).string())) / "evaluations").string(),
         file + ".test_spec");
   auto r = calib::run_sensitivity(s, *model, static_cast<int>(a.integer("cores", 0, 0, 4096)));
-  std::string command = "calidem sensitivity";
-  for (const auto& x : args) command += " " + x;
-  r["command"] = command;
+  r["command"] = command_line("sensitivity", args);
   const std::string out = a.get("reports", (fs::path("reports") / s.name).string());
   fs::create_directories(out);
   const std::string f = (fs::path(out) / "sensitivity.json").string();
