@@ -116,6 +116,13 @@ void World::set_time_step(double dt) {
   ready_ = false;
 }
 
+void World::set_skin(double skin) {
+  if (!(skin >= 0) || !std::isfinite(skin))
+    throw InputError("skin", "must be a length >= 0 m (0: 0.2 of the smallest radius)");
+  settings_.skin = skin;
+  if (ready_) rebuild(false); // the list's reach changes now; forces and contact history do not
+}
+
 void World::set_guards(double safe_fraction, double max_overlap) {
   if (!(safe_fraction > 0 && safe_fraction <= 1)) throw InputError("safe_fraction", "must be in (0, 1]");
   if (!(max_overlap > 0 && max_overlap <= 2)) throw InputError("max_overlap", "must be in (0, 2] radii");

@@ -93,6 +93,9 @@ public:
   double time_step() const { return settings_.time_step; }
   /// Changes the step between stages (checked against the safe limit at the next step).
   void set_time_step(double dt);
+  /// Verlet skin (m; 0: 0.2 of the smallest radius), from now on. Results do not depend on it,
+  /// only the speed does.
+  void set_skin(double skin);
   /// Changes the guards of WorldSettings (safe_fraction, max_overlap), e.g. after a restore.
   void set_guards(double safe_fraction, double max_overlap);
   const WorldSettings& settings() const { return settings_; }

@@ -144,14 +144,16 @@ Bed make_bed(const Workload& w) {
 struct TimedRun {
   double wall_s;
   double contacts_per_sphere;
-  double platen_stress; // Pa
-  double resident_mb;   // resident memory at the end of the run
+  double platen_stress;      // Pa
+  double resident_mb;        // resident memory at the end of the run
+  std::uint64_t list_builds; // neighbour-list builds during the run
 };
 
 /// Compresses the settled bed for `steps` steps and times it: a copy of it, or (the last run)
 /// the bed itself, so that the peak memory of a single run is that of one bed.
 TimedRun timed_compression(Bed settled, std::uint64_t steps) {
   World& world = settled.world;
+  const std::uint64_t builds_before = world.neighbor_list_builds();
   const auto t0 = std::chrono::steady_clock::now();
   double contacts_sum = 0;
   int samples = 0;
@@ -168,7 +170,7 @@ TimedRun timed_compression(Bed settled, std::uint64_t steps) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double area = pi * settled.mould_radius * settled.mould_radius;
   return {wall_s, contacts_sum / samples, world.wall(settled.platen).load.force.z() / area,
-          resident_memory_mb()};
+          resident_memory_mb(), world.neighbor_list_builds() - builds_before};
 }
 
 } // namespace
@@ -210,8 +212,8 @@ Bed settled_bed(const Workload& w, const std::string& path) {
 }
 
 int bench(const Args& args) {
-  const auto a =
-      parse_args(args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat", "bed"});
+  const auto a = parse_args(
+      args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat", "bed", "skin"});
   const std::string wl = a.get("workload", "A");
   if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
   const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
@@ -226,6 +228,13 @@ int bench(const Args& args) {
   Bed bed = settled_bed(w, a.get("bed", ""));
   World& world = bed.world;
   world.set_time_step(table2_time_step);
+  // --skin: a fraction of the smallest radius, as the kernel's default 0.2.
+  const double skin_fraction = a.number("skin", 0.2);
+  if (!(skin_fraction > 0 && skin_fraction <= 2))
+    throw dem::InputError("--skin", "expected a fraction of the smallest radius in (0, 2]");
+  const auto& radius = world.spheres().radius;
+  const double skin = skin_fraction * *std::min_element(radius.begin(), radius.end()); // m
+  world.set_skin(skin);
   double top = 0;
   for (std::size_t s = 0; s < world.spheres().size(); ++s)
     top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
@@ -260,6 +269,8 @@ int bench(const Args& args) {
                 n_spheres * static_cast<double>(steps) / median.wall_s / 1e6);
     std::printf("  wall time                %.3f s\n", median.wall_s);
     std::printf("  mean contacts per sphere %.2f\n", median.contacts_per_sphere);
+    std::printf("  neighbour-list builds    %llu (skin %.3g mm)\n",
+                static_cast<unsigned long long>(median.list_builds), 1e3 * skin);
     std::printf("  top platen stress        %.3f kPa (at the end)\n", median.platen_stress / 1e3);
     std::printf("  peak memory              %.1f MB (whole process so far)\n", peak_memory_mb());
     std::printf("  resident memory          %.1f MB (end of the last run%s)\n", last_resident_mb,

@@ -19,7 +19,9 @@ namespace {
 /// 150 adhesive paired particles raining into an 8 mm cylinder onto a frictional base, on
 /// `threads` threads, or on changing thread counts (1, 2, 3 in turn every 1,000 steps: what a
 /// calibration does when an evaluation borrows idle cores) for threads = 0.
-std::vector<double> settle_small_bed(int threads, double skin, int* builds = nullptr) {
+/// With `later_skin` >= 0 the skin is changed to it (World::set_skin) half-way.
+std::vector<double> settle_small_bed(int threads, double skin, int* builds = nullptr,
+                                     double later_skin = -1) {
   omp_set_num_threads(std::max(threads, 1));
   WorldSettings s = settings(2.5e-6, Vec3(0, 0, -9.81));
   s.skin = skin;
@@ -33,6 +35,7 @@ std::vector<double> settle_small_bed(int threads, double skin, int* builds = nul
     w.add_body(t, p.position, p.orientation, Vec3(0, 0, -0.3));
   for (int k = 0; k < 12; ++k) { // 30 ms: the particles land and collide
     if (threads == 0) omp_set_num_threads(1 + k % 3);
+    if (k == 6 && later_skin >= 0) w.set_skin(later_skin);
     w.run(1000);
   }
   CHECK(w.contact_stats().sphere_contacts > 50);
@@ -59,6 +62,10 @@ TEST_CASE("contact history survives neighbour-list rebuilds: the skin does not c
   const auto large_skin = settle_small_bed(2, 1.0e-3, &rebuilds_large);
   CHECK(rebuilds_small > 5 * rebuilds_large); // the lists really were rebuilt more often
   CHECK(same_bytes(small_skin, large_skin));
+  int rebuilds_changed = 0;
+  const auto changed = settle_small_bed(2, 1.0e-3, &rebuilds_changed, 0.02e-3); // set_skin half-way
+  CHECK(rebuilds_changed > 2 * rebuilds_large);
+  CHECK(same_bytes(changed, large_skin));
 }
 
 TEST_CASE("a copied World is an independent branch that continues exactly like the original") {
