@@ -343,28 +343,29 @@ void World::reorder_bodies() {
   permute(s.torque, sphere_order);
 }
 
+DEM_ALWAYS_INLINE void World::sum_body_load(std::size_t b) {
+  Vec3 f = bodies_.mass[b] * settings_.gravity, t = Vec3::Zero();
+  if (bodies_.rotation_kind[b] == RotationKind::centred_sphere) { // no arm, no moment of the force
+    const Index sphere = bodies_.first_sphere[b];
+    bodies_.force[b] = f + spheres_.force[sphere];
+    bodies_.torque[b] = spheres_.torque[sphere];
+    return;
+  }
+  const Vec3& x = bodies_.position[b];
+  for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
+    f += spheres_.force[s];
+    t += spheres_.torque[s] + (spheres_.position[s] - x).cross(spheres_.force[s]);
+  }
+  bodies_.force[b] = f;
+  bodies_.torque[b] = t;
+}
+
 void World::compute_forces(double dt) {
   const std::int64_t parallel_threshold = settings_.parallel_threshold;
   stats_ = engine_->compute(list_, near_walls_, spheres_, walls_, dt, parallel_threshold);
   const auto nb = static_cast<std::int64_t>(bodies_.size());
 #pragma omp parallel for if (nb > parallel_threshold) schedule(dynamic, 1024)
-  for (std::int64_t bi = 0; bi < nb; ++bi) {
-    const auto b = static_cast<std::size_t>(bi);
-    Vec3 f = bodies_.mass[b] * settings_.gravity, t = Vec3::Zero();
-    if (bodies_.rotation_kind[b] == RotationKind::centred_sphere) { // no arm, no moment of the force
-      const Index sphere = bodies_.first_sphere[b];
-      bodies_.force[b] = f + spheres_.force[sphere];
-      bodies_.torque[b] = spheres_.torque[sphere];
-      continue;
-    }
-    const Vec3& x = bodies_.position[b];
-    for (Index s = bodies_.first_sphere[b]; s < bodies_.first_sphere[b + 1]; ++s) {
-      f += spheres_.force[s];
-      t += spheres_.torque[s] + (spheres_.position[s] - x).cross(spheres_.force[s]);
-    }
-    bodies_.force[b] = f;
-    bodies_.torque[b] = t;
-  }
+  for (std::int64_t bi = 0; bi < nb; ++bi) sum_body_load(static_cast<std::size_t>(bi));
 }
 
 void World::step() {
@@ -416,11 +417,14 @@ void World::step() {
   const bool reorder = settings_.reorder_interval > 0 && steps_ % settings_.reorder_interval == 0;
   if (reorder || walls_moved() || list_.needs_rebuild(spheres_.position, parallel_threshold))
     rebuild(reorder);
-  compute_forces(dt);
+  stats_ = engine_->compute(list_, near_walls_, spheres_, walls_, dt, parallel_threshold);
 
+  // Each body's load and the closing half kick in one pass over the bodies (compute_forces
+  // without its own loop): one barrier and one sweep of the body arrays fewer per step.
 #pragma omp parallel for if (nb > parallel_threshold) schedule(dynamic, 1024)
   for (std::int64_t bi = 0; bi < nb; ++bi) {
     const auto b = static_cast<std::size_t>(bi);
+    sum_body_load(b);
     bodies_.velocity[b] += (half * bodies_.inverse_mass[b]) * bodies_.force[b];
     bodies_.angular_momentum[b] += half * bodies_.torque[b];
     bodies_.angular_velocity[b] = body_angular_velocity(b);

@@ -132,6 +132,7 @@ private:
   void reorder_bodies();
   bool walls_moved() const;
   void compute_forces(double dt);
+  void sum_body_load(std::size_t body); // gravity and the body's sphere loads, about its centre
   void update_spheres(std::size_t body);
   Vec3 body_angular_velocity(std::size_t body) const;
   // The axisymmetric fast path, given the body's symmetry axis k in world coordinates.
