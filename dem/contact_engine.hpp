@@ -309,41 +309,48 @@ public:
     }
 
     // 4. Wall loads: block partial sums of a fixed block size, added in block order.
-    for (std::size_t w = 0; w < walls.size(); ++w) reduce_wall_load(walls[w], w, s, parallel_threshold);
+    reduce_wall_loads(walls, s, parallel_threshold);
     return {pair_contacts, wall_contacts, max_rel};
   }
 
 private:
-  void reduce_wall_load(Wall& wall, std::size_t w, const Spheres& s, std::int64_t parallel_threshold) {
+  /// Every wall's load in one parallel pass over blocks of spheres (one barrier for all walls).
+  void reduce_wall_loads(std::vector<Wall>& walls, const Spheres& s, std::int64_t parallel_threshold) {
     constexpr std::size_t block = 2048;
-    const std::size_t n = s.size(), blocks = (n + block - 1) / block;
-    std::vector<WallLoad> partial(blocks);
+    const std::size_t n = s.size(), blocks = (n + block - 1) / block, nw = walls.size();
+    wall_partial_.assign(blocks * nw, WallLoad{});
     const auto nb = static_cast<std::int64_t>(blocks);
 #pragma omp parallel for if (static_cast <std::int64_t>(n) > parallel_threshold) schedule(dynamic, 1)
     for (std::int64_t b = 0; b < nb; ++b) {
-      WallLoad l;
-      const std::size_t end = std::min(n, static_cast<std::size_t>(b + 1) * block);
-      for (std::size_t i = static_cast<std::size_t>(b) * block; i < end; ++i) {
-        if (!wall_touching_[w][i]) continue;
-        const Vec3 f = -wall_force_[w][i]; // the particle pushes the wall
-        l.force += f;
-        ++l.contacts;
-        if (const auto* c = std::get_if<CylinderWall>(&wall.shape);
-            c && s.position[i].z() >= wall.band_z_min && s.position[i].z() <= wall.band_z_max) {
-          const double dx = s.position[i].x() - c->centre_x, dy = s.position[i].y() - c->centre_y;
-          const double rho = std::sqrt(dx * dx + dy * dy);
-          if (rho > 0) l.band_radial_force += (f.x() * dx + f.y() * dy) / rho;
+      const std::size_t begin = static_cast<std::size_t>(b) * block, end = std::min(n, begin + block);
+      for (std::size_t w = 0; w < nw; ++w) {
+        const Wall& wall = walls[w];
+        WallLoad l;
+        for (std::size_t i = begin; i < end; ++i) {
+          if (!wall_touching_[w][i]) continue;
+          const Vec3 f = -wall_force_[w][i]; // the particle pushes the wall
+          l.force += f;
+          ++l.contacts;
+          if (const auto* c = std::get_if<CylinderWall>(&wall.shape);
+              c && s.position[i].z() >= wall.band_z_min && s.position[i].z() <= wall.band_z_max) {
+            const double dx = s.position[i].x() - c->centre_x, dy = s.position[i].y() - c->centre_y;
+            const double rho = std::sqrt(dx * dx + dy * dy);
+            if (rho > 0) l.band_radial_force += (f.x() * dx + f.y() * dy) / rho;
+          }
         }
+        wall_partial_[static_cast<std::size_t>(b) * nw + w] = l;
       }
-      partial[static_cast<std::size_t>(b)] = l;
     }
-    WallLoad total;
-    for (const auto& l : partial) {
-      total.force += l.force;
-      total.contacts += l.contacts;
-      total.band_radial_force += l.band_radial_force;
+    for (std::size_t w = 0; w < nw; ++w) {
+      WallLoad total;
+      for (std::size_t k = 0; k < blocks; ++k) {
+        const WallLoad& l = wall_partial_[k * nw + w];
+        total.force += l.force;
+        total.contacts += l.contacts;
+        total.band_radial_force += l.band_radial_force;
+      }
+      walls[w].load = total;
     }
-    wall.load = total;
   }
 
   Law law_;
@@ -358,6 +365,7 @@ private:
   };
   std::vector<PartnerLoad> partner_load_;
   std::vector<std::vector<History>> wall_history_; // [wall][sphere]
+  std::vector<WallLoad> wall_partial_;             // [block][wall] partial sums, kept to save an allocation
   std::vector<std::vector<std::uint8_t>> wall_touching_;
   std::vector<std::vector<Vec3>> wall_force_;
 };
