@@ -123,6 +123,11 @@ void World::set_skin(double skin) {
   if (ready_) rebuild(false); // the list's reach changes now; forces and contact history do not
 }
 
+double World::skin() const {
+  if (settings_.skin > 0 || spheres_.radius.empty()) return settings_.skin;
+  return 0.2 * *std::min_element(spheres_.radius.begin(), spheres_.radius.end());
+}
+
 void World::set_guards(double safe_fraction, double max_overlap) {
   if (!(safe_fraction > 0 && safe_fraction <= 1)) throw InputError("safe_fraction", "must be in (0, 1]");
   if (!(max_overlap > 0 && max_overlap <= 2)) throw InputError("max_overlap", "must be in (0, 2] radii");
@@ -265,9 +270,7 @@ void World::rebuild(bool reorder) {
     }
   }
   if (reorder) reorder_bodies();
-  double skin = settings_.skin;
-  if (skin == 0 && !spheres_.radius.empty())
-    skin = 0.2 * *std::min_element(spheres_.radius.begin(), spheres_.radius.end());
+  const double skin = this->skin();
   NeighborList next;
   next.build(spheres_.position, spheres_.radius, spheres_.body, skin, settings_.parallel_threshold);
   engine_->remap_pairs(list_, next, settings_.parallel_threshold);

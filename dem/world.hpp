@@ -96,6 +96,8 @@ public:
   /// Verlet skin (m; 0: 0.2 of the smallest radius), from now on. Results do not depend on it,
   /// only the speed does.
   void set_skin(double skin);
+  /// The Verlet skin in use (m): the settings' skin, or 0.2 of the smallest radius where that is 0.
+  double skin() const;
   /// Changes the guards of WorldSettings (safe_fraction, max_overlap), e.g. after a restore.
   void set_guards(double safe_fraction, double max_overlap);
   const WorldSettings& settings() const { return settings_; }

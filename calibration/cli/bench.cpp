@@ -228,13 +228,14 @@ int bench(const Args& args) {
   Bed bed = settled_bed(w, a.get("bed", ""));
   World& world = bed.world;
   world.set_time_step(table2_time_step);
-  // --skin: a fraction of the smallest radius, as the kernel's default 0.2.
-  const double skin_fraction = a.number("skin", 0.2);
-  if (!(skin_fraction > 0 && skin_fraction <= 2))
-    throw dem::InputError("--skin", "expected a fraction of the smallest radius in (0, 2]");
-  const auto& radius = world.spheres().radius;
-  const double skin = skin_fraction * *std::min_element(radius.begin(), radius.end()); // m
-  world.set_skin(skin);
+  if (a.has("skin")) { // a fraction of the smallest radius; without it the kernel's default
+    const double fraction = a.number("skin", 0);
+    if (!(fraction > 0 && fraction <= 2))
+      throw dem::InputError("--skin", "expected a fraction of the smallest radius in (0, 2]");
+    const auto& radius = world.spheres().radius;
+    world.set_skin(fraction * *std::min_element(radius.begin(), radius.end()));
+  }
+  const double skin = world.skin(); // m; read now, the last run takes the bed away
   double top = 0;
   for (std::size_t s = 0; s < world.spheres().size(); ++s)
     top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
