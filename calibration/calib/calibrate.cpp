@@ -428,7 +428,7 @@ double to_unit(const FreeParameter& f, double v) {
   return (v - f.lower) / (f.upper - f.lower);
 }
 
-std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir, bool progress) {
+std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir, RunProgress progress) {
   if (s.model == "standin") return std::make_unique<StandinModel>(s.standin_noise);
   return std::make_unique<LabTestModel>(s.fidelity, s.test_spec, s.threads,
                                         (std::filesystem::path(runs_dir) / "evaluations").string(),

@@ -38,9 +38,10 @@ struct CalibrationResult {
 };
 
 /// The model a study asks for ("standin" or "lab"; the lab model keeps its folders in runs_dir).
-/// `progress`: the lab model's runs print their stages and progress (a single long evaluation);
-/// a calibration's many runs are quiet and print a line per evaluation instead.
-std::unique_ptr<Model> make_model(const Study& study, const std::string& runs_dir, bool progress = false);
+/// `progress`: what the lab model's runs print (model.hpp; a calibration prints its own line per
+/// evaluation besides).
+std::unique_ptr<Model> make_model(const Study& study, const std::string& runs_dir,
+                                  RunProgress progress = RunProgress::quiet);
 
 CalibrationResult calibrate(const Study& study, const Model& model, const CalibrationOptions& options);
 

@@ -7,9 +7,13 @@
 // for more threads of its own, and gives them back as soon as another evaluation waits for one:
 // the results do not depend on the thread count, so the idle core at a calibration's tail (one
 // search left, or one moisture content of a joint evaluation) works too.
+//
+// An evaluation that resumes a run cut off earlier takes the next free core before any new one:
+// otherwise each restart of a long calibration could start new runs while the cut-off ones wait,
+// and half-done runs (and their checkpoints) would pile up from one restart to the next.
 #include <algorithm>
-#include <atomic>
-#include <semaphore>
+#include <condition_variable>
+#include <mutex>
 
 namespace calidem::calib {
 
@@ -18,6 +22,9 @@ public:
   explicit CoreSlots(int cores) : cores_(std::max(cores, 1)), free_(cores_) {}
   CoreSlots(const CoreSlots&) = delete;
   CoreSlots& operator=(const CoreSlots&) = delete;
+
+  /// Whether a waiting evaluation resumes a cut-off run (served first) or starts a new one.
+  enum class Turn { new_run, resumed_run };
 
   /// One core, held from acquire() (or construction, waiting for a free one) to destruction.
   class Held {
@@ -28,25 +35,33 @@ public:
     Held(const Held&) = delete;
     Held& operator=(const Held&) = delete;
     ~Held() { release(); }
-    /// Waits for a free core (nothing if this one holds one already).
-    void acquire() {
+    /// Waits for a free core (nothing if this one holds one already); resumed runs go first.
+    void acquire(Turn turn = Turn::new_run) {
       if (held_) return;
+      std::unique_lock<std::mutex> lock(slots_.mutex_);
+      const bool first = turn == Turn::resumed_run;
       ++slots_.waiting_;
-      slots_.free_.acquire();
+      if (first) ++slots_.waiting_resumed_;
+      slots_.freed_.wait(lock, [&] { return slots_.free_ > 0 && (first || slots_.waiting_resumed_ == 0); });
+      --slots_.free_;
       --slots_.waiting_;
+      if (first) --slots_.waiting_resumed_;
       held_ = true;
     }
     /// Gives the core back early, with any borrowed ones.
     void release() {
       give_back_borrowed();
       if (!held_) return;
-      slots_.free_.release();
+      slots_.put_back(1);
       held_ = false;
     }
     bool held() const { return held_; }
     /// Takes a free core without waiting; false if none is free (or this one holds one).
     bool try_acquire() {
-      if (held_ || !slots_.free_.try_acquire()) return false;
+      if (held_) return false;
+      const std::lock_guard<std::mutex> lock(slots_.mutex_);
+      if (slots_.free_ == 0) return false;
+      --slots_.free_;
       held_ = true;
       return true;
     }
@@ -56,14 +71,19 @@ public:
     /// Returns the cores to compute on now (1 + borrowed; 1 while none is held).
     int rebalance() {
       if (!held_) return 1;
-      if (slots_.waiting_.load() > 0)
+      std::unique_lock<std::mutex> lock(slots_.mutex_);
+      if (slots_.waiting_ > 0) {
+        lock.unlock();
         give_back_borrowed();
-      else
-        while (1 + borrowed_ < slots_.cores_ && slots_.free_.try_acquire()) ++borrowed_;
+      } else {
+        for (; 1 + borrowed_ < slots_.cores_ && slots_.free_ > 0; ++borrowed_) --slots_.free_;
+      }
       return 1 + borrowed_;
     }
     void give_back_borrowed() {
-      for (; borrowed_ > 0; --borrowed_) slots_.free_.release();
+      if (borrowed_ == 0) return;
+      slots_.put_back(borrowed_);
+      borrowed_ = 0;
     }
     int borrowed() const { return borrowed_; }
 
@@ -73,10 +93,27 @@ public:
     int borrowed_ = 0;
   };
 
+  /// Evaluations waiting for a core now.
+  int waiting() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return waiting_;
+  }
+
 private:
+  void put_back(int cores) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      free_ += cores;
+    }
+    freed_.notify_all();
+  }
+
   const int cores_;
-  std::counting_semaphore<> free_;
-  std::atomic<int> waiting_{0}; // evaluations blocked in acquire()
+  mutable std::mutex mutex_;
+  std::condition_variable freed_;
+  int free_;                // cores nobody holds
+  int waiting_ = 0;         // evaluations blocked in acquire()
+  int waiting_resumed_ = 0; // of them, those that resume a cut-off run
 };
 
 } // namespace calidem::calib

@@ -4,6 +4,8 @@
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/spec.hpp"
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
@@ -11,8 +13,10 @@
 
 namespace calidem::calib {
 
+namespace fs = std::filesystem;
+
 LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
-                           const std::string& where, bool progress)
+                           const std::string& where, RunProgress progress)
     : fidelity_(std::move(fidelity)), test_spec_(std::move(test_spec)), threads_(threads),
       folder_(std::move(folder)), progress_(progress) {
   ModelInput probe;
@@ -47,8 +51,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   nlohmann::json keyed = j;
   keyed.erase("name");
   keyed.erase("threads"); // results are bitwise identical for any thread count
-  const std::string dir =
-      (std::filesystem::path(folder_) / ("eval_" + sha256_hex(keyed.dump()).substr(0, 16))).string();
+  const std::string dir = (fs::path(folder_) / ("eval_" + sha256_hex(keyed.dump()).substr(0, 16))).string();
   const lab::TestSpec spec = lab::parse_test_spec(j, "lab model spec");
   std::shared_ptr<std::mutex> folder_lock;
   {
@@ -60,11 +63,35 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   // Waiting here for another search that computes this spec holds no core; neither does reading
   // back a finished run.
   const std::lock_guard<std::mutex> in_folder(*folder_lock);
-  if (in.core && !lab::ept_finished(dir)) in.core->acquire();
+  const bool finished = lab::ept_finished(dir);
+  // A run cut off earlier left its checkpoint (or finished levels): it goes before new runs.
+  const fs::path checkpoints = fs::path(dir) / "checkpoints";
+  const bool resumed = !finished && fs::is_directory(checkpoints) && !fs::is_empty(checkpoints);
+  if (in.core && !finished)
+    in.core->acquire(resumed ? CoreSlots::Turn::resumed_run : CoreSlots::Turn::new_run);
   lab::RunOptions options;
   options.output_dir = dir;
-  options.quiet = !progress_;
+  options.quiet = progress_ != RunProgress::stages;
   options.records = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string who = (in.label.empty() ? std::string("evaluation") : in.label) + " (" +
+                          fs::path(dir).filename().string() + ")";
+  if (progress_ == RunProgress::levels && !finished) {
+    int levels_done = 0;
+    while (fs::exists(fs::path(dir) / ("level_" + std::to_string(levels_done) + ".json"))) ++levels_done;
+    const std::string levels = std::to_string(in.sigma_1.size());
+    const std::string how = resumed
+                                ? "resumed after " + std::to_string(levels_done) + " of " + levels + " levels"
+                                : "new run of " + levels + " levels";
+    std::printf("    %s: computing, %s\n", who.c_str(), how.c_str());
+    options.level_done = [&](int k, int n, const nlohmann::json& level) {
+      std::printf(
+          "    %s: level %d of %d, sigma_1 %.4g kPa: sigma_u %.4g kPa, bulk density %.5g kg/m^3  [%.1f s]\n",
+          who.c_str(), k + 1, n, level.at("sigma_1_kPa").get<double>(), level.at("sigma_u_kPa").get<double>(),
+          level.at("bulk_density_kg_m3").get<double>(),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    };
+  }
   // With the study's threads left to calidem (0), the run also computes on the cores no other
   // evaluation holds (core_slots.hpp), on as many more threads, until one is wanted.
   const int own_threads = omp_get_max_threads();

@@ -19,9 +19,8 @@ namespace calidem::calib {
 class LabTestModel : public Model {
 public:
   /// Checks the overrides at once (an InputError naming `where`), before any evaluation.
-  /// `progress`: each run prints its stages and progress lines (else it is quiet).
   LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
-               const std::string& where, bool progress = false);
+               const std::string& where, RunProgress progress = RunProgress::quiet);
   ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const override;
   std::string name() const override { return "lab (virtual EPT, " + fidelity_ + " fidelity)"; }
   bool takes_core_itself() const override { return true; }
@@ -34,7 +33,7 @@ private:
   nlohmann::json test_spec_;
   int threads_;
   std::string folder_;
-  bool progress_;
+  RunProgress progress_;
   // Problems run at once may ask for the same spec at the same time (DIRECT's first point is
   // the box centre for every moisture content): one runs it, the other then reads it back.
   mutable std::mutex locks_mutex_;

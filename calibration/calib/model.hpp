@@ -12,6 +12,11 @@
 
 namespace calidem::calib {
 
+/// What a model that runs long simulations prints on stdout while it computes: nothing; a line
+/// when a run starts computing and one per finished level (for studies that run several at
+/// once); or every stage and progress line (one run alone).
+enum class RunProgress { quiet, levels, stages };
+
 struct ModelInput {
   ContactParameters contact;
   std::vector<double> sigma_1; // Pa, consolidation stresses, increasing

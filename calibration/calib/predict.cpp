@@ -69,7 +69,7 @@ FlowFunctionPrediction simulate_prediction(const json& report, const std::string
   p.sigma_1 = sigma_1.empty() ? nearest->sigma_1 : sigma_1;
   p.k0_stress = nearest->k0_stress;
   p.seed = study.seed;
-  const auto model = make_model(study, runs_dir, true);
+  const auto model = make_model(study, runs_dir, RunProgress::stages);
   ModelInput in{p.parameters, p.sigma_1, p.k0_stress,
                 study.name + "_predict_mc" + dem::format_number(mc_percent)};
   p.outputs = model->evaluate(in, p.seed);

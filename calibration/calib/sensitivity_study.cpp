@@ -7,6 +7,8 @@
 #include "dem/input_error.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -113,7 +115,7 @@ SensitivityStudy parse_sensitivity_study(const json& j, const std::string& file)
   return s;
 }
 
-json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores) {
+json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, bool progress) {
   std::vector<std::string> names;
   const auto label = [](double s1) {
     char b[48];
@@ -152,7 +154,15 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores) {
   const BatchFunction batch = [&](const std::vector<std::vector<double>>& points) {
     std::vector<std::vector<double>> y(points.size());
     used = plan_concurrency(points.size(), cores, s.threads, evaluations_may_overlap());
-    run_concurrently(points.size(), used, [&](std::size_t i) { y[i] = f(points[i], evaluated + i); });
+    std::atomic<std::size_t> finished{0};
+    run_concurrently(points.size(), used, [&](std::size_t i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      y[i] = f(points[i], evaluated + i);
+      if (progress)
+        std::printf("  %s_%zu: done, %zu of %zu points of this design  [%.1f s]\n", s.name.c_str(),
+                    evaluated + i, ++finished, points.size(),
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    });
     evaluated += points.size();
     return y;
   };

@@ -38,6 +38,8 @@ SensitivityStudy parse_sensitivity_study(const nlohmann::json& j, const std::str
 /// parameter and output). A failed evaluation stops the analysis (the designs need every point).
 /// The points of a design are evaluated at once on up to `cores` cores (0: all), as
 /// calibration problems are (calib/concurrent.hpp); the result does not depend on it.
-nlohmann::json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores = 0);
+/// `progress`: a line on stdout per finished point (computed or read back from its folder).
+nlohmann::json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores = 0,
+                               bool progress = false);
 
 } // namespace calidem::calib

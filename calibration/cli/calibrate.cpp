@@ -23,7 +23,8 @@ int calibrate(const Args& args) {
   o.progress = a.integer("progress", study.model == "lab" ? 1 : 0, 0, 1) == 1;
   o.cores = static_cast<int>(a.integer("cores", 0, 0, 4096));
   const std::string out = a.get("reports", (fs::path("reports") / study.name).string());
-  const auto model = calib::make_model(study, o.runs_dir);
+  const auto model = calib::make_model(study, o.runs_dir,
+                                       o.progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
   std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s)%s; history %s\n",
               study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
               study.joint() ? " (joint)" : " (one search per moisture content)",

@@ -51,7 +51,8 @@ const Command commands[] = {
      "--simulate 1, the flow function the calibrated model predicts there",
      calidem::cli::predict},
     {"sensitivity",
-     "sensitivity STUDY.json [--runs DIR] [--reports DIR] [--cores N]   Morris and LHS/Spearman sensitivity",
+     "sensitivity STUDY.json [--runs DIR] [--reports DIR] [--cores N] [--progress 0|1]   Morris and "
+     "LHS/Spearman sensitivity",
      calidem::cli::sensitivity},
     {"contact-curve", "contact-curve PARAMS.json OVERLAPS.csv   EEPA force along an overlap history (CSV)",
      calidem::cli::contact_curve},

@@ -16,11 +16,13 @@ namespace calidem::cli {
 
 int sensitivity(const Args& args) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"runs", "reports", "cores"});
+  const auto a = parse_args(args, {"runs", "reports", "cores", "progress"});
   if (a.positional.size() != 1)
     throw dem::InputError("calidem sensitivity", "expects one STUDY.json argument");
   const std::string file = a.positional[0];
   const auto s = calib::parse_sensitivity_study(calib::read_json_file(file), file);
+  // Lab runs last minutes each: by default a line per design point and per finished EPT level.
+  const bool progress = a.integer("progress", s.model == "lab" ? 1 : 0, 0, 1) == 1;
   std::unique_ptr<calib::Model> model;
   if (s.model == "standin")
     model = std::make_unique<calib::StandinModel>(s.standin_noise);
@@ -28,8 +30,8 @@ int sensitivity(const Args& args) {
     model = std::make_unique<calib::LabTestModel>(
         s.fidelity, s.test_spec, s.threads,
         (fs::path(a.get("runs", (fs::path("runs") / s.name).string())) / "evaluations").string(),
-        file + ".test_spec");
-  auto r = calib::run_sensitivity(s, *model, static_cast<int>(a.integer("cores", 0, 0, 4096)));
+        file + ".test_spec", progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
+  auto r = calib::run_sensitivity(s, *model, static_cast<int>(a.integer("cores", 0, 0, 4096)), progress);
   r["command"] = command_line("sensitivity", args);
   const std::string out = a.get("reports", (fs::path("reports") / s.name).string());
   fs::create_directories(out);

@@ -194,6 +194,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     level["unloading"] = curve_to_json(unloading, unloaded_height);
     level["crushing"] = curve_to_json(crushing, result.start_height);
     output::write_json(level_path(dir, k), level);
+    if (options.level_done) options.level_done(k, n, level);
   };
 
   // The loading path from the furthest checkpoint there is. Each level is branched as soon as

@@ -30,6 +30,9 @@ struct RunOptions {
   // Called every 1,000 steps and between fill batches, on the thread that runs the test: it may
   // change that thread's OpenMP thread count, which does not change the results (optional).
   std::function<void()> rebalance;
+  // Called as each level's result is written (level k of `levels`, its level_K.json content),
+  // for callers that report progress per level instead of per stage (optional).
+  std::function<void(int k, int levels, const nlohmann::json& level)> level_done;
 };
 
 /// Whether `dir` holds a finished flow-function test (its summary.json), which run_ept reads

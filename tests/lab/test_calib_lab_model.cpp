@@ -1,7 +1,8 @@
 // The virtual EPT as a calibration model (calibration/calib/lab_test_model.hpp) at small scale:
 // outputs of the right shape from the run's summary, K0 from the loading path, and a second
 // evaluation of the same spec read back from its folder instead of rerun; two searches asking for
-// one spec at once compute it once, and only the one that computes holds a core.
+// one spec at once compute it once, and only the one that computes holds a core; a run cut off
+// earlier gets the next core before a new one.
 #include "calibration/calib/lab_test_model.hpp"
 #include "dem/input_error.hpp"
 #include "tests/temp_dir.hpp"
@@ -11,7 +12,10 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <omp.h>
 
@@ -134,4 +138,45 @@ TEST_CASE(
   const calib::CoreSlots::Held c1(cores), c2(cores);
   calib::ModelInput plain = in; // no core sharing
   CHECK(fixed.evaluate(plain, 1).sigma_u == borrowed.sigma_u);
+}
+
+TEST_CASE("lab test model: a run cut off earlier computes before a new run that waited longer") {
+  namespace fs = std::filesystem;
+  test::TempDir tmp;
+  const nlohmann::json overrides = {
+      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
+  const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
+  calib::ModelInput cut_off, fresh;
+  cut_off.contact.surface_energy = 8;
+  fresh.contact.surface_energy = 12;
+  cut_off.sigma_1 = fresh.sigma_1 = {15e3};
+  cut_off.k0_stress = fresh.k0_stress = 10e3;
+  // The cut-off run: finished once, then its result removed, so its checkpoint is all it has.
+  const auto whole = model.evaluate(cut_off, 1);
+  const auto folder = fs::directory_iterator(tmp.path("evals"))->path();
+  fs::remove(folder / "summary.json");
+  fs::remove(folder / "level_0.json");
+  REQUIRE_FALSE(fs::is_empty(folder / "checkpoints"));
+
+  calib::CoreSlots cores(1);
+  calib::CoreSlots::Held busy(cores);
+  std::mutex m;
+  std::vector<std::string> finished;
+  const auto search = [&](calib::ModelInput in, std::string name) {
+    calib::CoreSlots::Held core(cores, false);
+    in.core = &core;
+    (void)model.evaluate(in, 1);
+    const std::lock_guard<std::mutex> lock(m);
+    finished.push_back(std::move(name));
+  };
+  std::thread new_run(search, fresh, "new");
+  while (cores.waiting() < 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::thread resumed(search, cut_off, "resumed");
+  while (cores.waiting() < 2) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  busy.release(); // one core for both: the one served first finishes first
+  new_run.join();
+  resumed.join();
+  REQUIRE(finished.size() == 2);
+  CHECK(finished[0] == "resumed");
+  CHECK(model.evaluate(cut_off, 1).sigma_u == whole.sigma_u);
 }

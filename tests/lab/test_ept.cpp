@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 using namespace calidem::lab;
 using calidem::test::small_cell;
@@ -119,7 +120,18 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     fs::copy(tmp.path("g8"), copy, fs::copy_options::recursive);
     fs::remove(copy + "/level_1.json");
     fs::remove(copy + "/summary.json");
-    const auto again = run_ept(small_cell(8), quiet(copy));
+    // Progress per level: only the level this run computes is reported, with what it wrote.
+    RunOptions o = quiet(copy);
+    std::vector<int> reported;
+    nlohmann::json reported_level;
+    o.level_done = [&](int k, int n, const nlohmann::json& level) {
+      CHECK(n == 2);
+      reported.push_back(k);
+      reported_level = level;
+    };
+    const auto again = run_ept(small_cell(8), o);
+    CHECK(reported == std::vector<int>{1});
+    CHECK(reported_level["sigma_u_kPa"] == again["levels"][1]["sigma_u_kPa"]);
     CHECK(su(again, 1) == su(weak, 1));
     CHECK(again["levels"][1]["crushing"] == weak["levels"][1]["crushing"]);
     // Finished: a third call reads the results without simulating.
