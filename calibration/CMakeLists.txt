@@ -7,12 +7,14 @@ add_library(calidem_calibration
   calib/lab_test_model.cpp
   calib/map_fit.cpp
   calib/predict.cpp
+  calib/problems.cpp
   calib/misfit.cpp
   calib/parameters.cpp
   calib/sensitivity.cpp
   calib/sensitivity_study.cpp
   calib/sha256.cpp
   calib/standin_model.cpp
+  calib/status.cpp
   calib/study.cpp
   data/lab_data.cpp
   data/wpd_import.cpp
@@ -38,6 +40,7 @@ add_executable(calidem
   cli/plot.cpp
   cli/report.cpp
   cli/sensitivity.cpp
+  cli/status.cpp
 )
 target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)
 # `calidem plot` finds scripts/plot_report.py in the source tree it was built from.

@@ -3,6 +3,7 @@
 #include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/lab_test_model.hpp"
+#include "calibration/calib/problems.hpp"
 #include "calibration/calib/sha256.hpp"
 #include "calibration/calib/standin_model.hpp"
 #include "calibration/data/sample_statistics.hpp"
@@ -26,81 +27,6 @@ namespace calidem::calib {
 using nlohmann::json;
 
 namespace {
-
-/// One coordinate of a problem's search vector: a free parameter, for one moisture content or
-/// (shared) for all of the problem's.
-struct Coordinate {
-  std::size_t parameter;         // index in study.free
-  std::optional<std::size_t> mc; // index in study.moisture; nullopt: shared
-};
-
-struct Problem {
-  std::string name;
-  std::vector<std::size_t> mcs; // indices in study.moisture
-  std::vector<Coordinate> coordinates;
-};
-
-std::string mc_name(double mc) {
-  char b[32];
-  std::snprintf(b, sizeof b, "mc_%g", mc);
-  return b;
-}
-
-std::vector<Problem> make_problems(const Study& s) {
-  const auto coordinates_for = [&](const std::vector<std::size_t>& mcs) {
-    std::vector<Coordinate> c;
-    for (std::size_t p = 0; p < s.free.size(); ++p)
-      if (!s.free[p].per_moisture) c.push_back({p, std::nullopt});
-    for (const std::size_t m : mcs)
-      for (std::size_t p = 0; p < s.free.size(); ++p)
-        if (s.free[p].per_moisture) c.push_back({p, m});
-    return c;
-  };
-  std::vector<Problem> out;
-  if (s.joint()) {
-    Problem p{"joint", {}, {}};
-    for (std::size_t m = 0; m < s.moisture.size(); ++m) p.mcs.push_back(m);
-    p.coordinates = coordinates_for(p.mcs);
-    out.push_back(p);
-  } else {
-    for (std::size_t m = 0; m < s.moisture.size(); ++m)
-      out.push_back({mc_name(s.moisture[m].mc_percent), {m}, coordinates_for({m})});
-  }
-  return out;
-}
-
-ContactParameters parameters_at(const Study& s, const Problem& p, std::size_t mc,
-                                const std::vector<double>& x) {
-  ContactParameters c = s.fixed;
-  // k1 before lambda_p, which sets k2 from it.
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
-      const Coordinate& co = p.coordinates[i];
-      if (co.mc && *co.mc != mc) continue;
-      const FreeParameter& f = s.free[co.parameter];
-      if ((f.name == "lambda_p") != (pass == 1)) continue;
-      set_parameter(c, f.name, from_unit(f, x[i]));
-    }
-  const bool lambda_free =
-      std::any_of(s.free.begin(), s.free.end(), [](const FreeParameter& f) { return f.name == "lambda_p"; });
-  if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
-  return c;
-}
-
-/// The point's free parameters in SI ("surface_energy 21, ..."), for progress lines.
-std::string describe_point(const Study& s, const Problem& p, const std::vector<double>& x) {
-  std::string out;
-  for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
-    const Coordinate& co = p.coordinates[i];
-    const FreeParameter& f = s.free[co.parameter];
-    std::string name = f.name;
-    if (co.mc && p.mcs.size() > 1) name += "@" + mc_name(s.moisture[*co.mc].mc_percent);
-    char b[64];
-    std::snprintf(b, sizeof b, " %.4g", from_unit(f, x[i]));
-    out += (out.empty() ? "" : ", ") + name + b;
-  }
-  return out;
-}
 
 /// Where a coordinate's search starts (SI): its moisture content's own start, else the
 /// parameter's; none: the centre of the box.

@@ -183,6 +183,48 @@ std::string to_string(Stage s) {
   return "unknown";
 }
 
+namespace {
+
+struct Contents {
+  std::string study_json;
+  std::map<std::string, std::vector<EvaluationRecord>> records;
+  std::map<std::string, ProblemShape> shapes;
+};
+
+Contents read_contents(const std::string& path) {
+  Contents c;
+  try {
+    const Hdf5File f = Hdf5File::open(path, false);
+    const Hdf5Group root = f.root();
+    if (!root.has_attribute("format") || root.string_attribute("format") != format_name)
+      throw dem::InputError(path, "not a calibration history (attribute format is not " +
+                                      std::string(format_name) + ")");
+    c.study_json = root.open_dataset("study").read_string();
+    const Hdf5Group problems = root.open_group("problems");
+    for (const auto& name : problems.children()) {
+      c.records[name] = read_problem(problems.open_group(name));
+      // The shape is the datasets' own, even when no evaluation was committed.
+      const Hdf5Group g = problems.open_group(name);
+      ProblemShape s{g.open_dataset("x").columns(), {}};
+      for (std::size_t m = 0; g.contains("mc_" + std::to_string(m)); ++m)
+        s.levels.push_back(g.open_group("mc_" + std::to_string(m)).open_dataset("sigma_u_Pa").columns());
+      c.shapes[name] = s;
+    }
+  } catch (const dem::io::Hdf5Error& e) {
+    throw dem::InputError(path, std::string("cannot read the calibration history (damaged by a kill during a "
+                                            "write?); move it away to start afresh: ") +
+                                    e.what());
+  }
+  return c;
+}
+
+} // namespace
+
+std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw dem::InputError(path, "no calibration history there");
+  return read_contents(path).records;
+}
+
 History::History(const std::string& path, const std::string& study_json) : path_(path) {
   namespace fs = std::filesystem;
   if (!fs::exists(path)) {
@@ -190,34 +232,12 @@ History::History(const std::string& path, const std::string& study_json) : path_
     write_history(path, study_json, [](Hdf5Group&) {});
     return;
   }
-  std::string stored_study;
-  std::map<std::string, ProblemShape> shapes;
-  try {
-    const Hdf5File f = Hdf5File::open(path, false);
-    const Hdf5Group root = f.root();
-    if (!root.has_attribute("format") || root.string_attribute("format") != format_name)
-      throw dem::InputError(path, "not a calibration history (attribute format is not " +
-                                      std::string(format_name) + ")");
-    stored_study = root.open_dataset("study").read_string();
-    const Hdf5Group problems = root.open_group("problems");
-    for (const auto& name : problems.children()) {
-      loaded_[name] = read_problem(problems.open_group(name));
-      // The shape is the datasets' own, even when no evaluation was committed.
-      const Hdf5Group g = problems.open_group(name);
-      ProblemShape s{g.open_dataset("x").columns(), {}};
-      for (std::size_t m = 0; g.contains("mc_" + std::to_string(m)); ++m)
-        s.levels.push_back(g.open_group("mc_" + std::to_string(m)).open_dataset("sigma_u_Pa").columns());
-      shapes[name] = s;
-    }
-  } catch (const dem::io::Hdf5Error& e) {
-    throw dem::InputError(path, std::string("cannot read the calibration history (damaged by a kill during a "
-                                            "write?); move it away to start afresh: ") +
-                                    e.what());
-  }
+  Contents c = read_contents(path);
+  loaded_ = std::move(c.records);
   // Rewrite only the committed evaluations, so that appends continue from a clean state.
-  write_history(path, stored_study, [&](Hdf5Group& root) {
+  write_history(path, c.study_json, [&](Hdf5Group& root) {
     for (const auto& [name, recs] : loaded_) {
-      ProblemShape s = shapes[name];
+      const ProblemShape& s = c.shapes[name];
       create_problem(root, name, s);
       for (const auto& r : recs) append_record(root, name, s, r);
     }

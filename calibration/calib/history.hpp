@@ -66,4 +66,9 @@ private:
   mutable std::mutex mutex_;
 };
 
+/// A history's committed evaluations per problem, read without changing the file (History's
+/// constructor rewrites it): for looking at a calibration while it runs. InputError (naming the
+/// file) if it is missing, not a history or unreadable.
+std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::string& path);
+
 } // namespace calidem::calib

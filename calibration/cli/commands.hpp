@@ -15,6 +15,7 @@ int ept(const Args& args);
 int k0(const Args& args);
 int report(const Args& args);
 int calibrate(const Args& args);
+int status(const Args& args);
 int map(const Args& args);
 int predict(const Args& args);
 int sensitivity(const Args& args);

@@ -1,0 +1,190 @@
+#include "calibration/calib/status.hpp"
+
+#include "calibration/calib/history.hpp"
+#include "calibration/calib/problems.hpp"
+#include "calibration/lab/ept.hpp"
+#include "dem/input_error.hpp"
+#include "dem/io/text_file.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <thread>
+
+namespace calidem::calib {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The running calibration opens the history for a few milliseconds per evaluation; a read that
+/// meets it (HDF5 locks the file) is tried again before the error is believed.
+std::map<std::string, std::vector<EvaluationRecord>> read_history_patiently(const std::string& path) {
+  for (int attempt = 0;; ++attempt) {
+    try {
+      return read_history(path);
+    } catch (const dem::InputError&) {
+      if (attempt == 20) throw;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+}
+
+/// Seconds since the newest file directly in `dir` (or its checkpoints/) was written.
+double seconds_since_written(const fs::path& dir) {
+  std::optional<fs::file_time_type> newest;
+  for (const fs::path& d : {dir, dir / "checkpoints"}) {
+    if (!fs::is_directory(d)) continue;
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.is_regular_file() && (!newest || e.last_write_time() > *newest)) newest = e.last_write_time();
+  }
+  if (!newest) return 0;
+  return std::chrono::duration<double>(fs::file_time_type::clock::now() - *newest).count();
+}
+
+json runs_status(const fs::path& evaluations) {
+  json unfinished = json::array();
+  long finished = 0;
+  if (fs::is_directory(evaluations))
+    for (const auto& e : fs::directory_iterator(evaluations)) {
+      if (!e.is_directory()) continue;
+      const fs::path dir = e.path();
+      if (lab::ept_finished(dir.string())) {
+        ++finished;
+        continue;
+      }
+      json run = {{"folder", dir.filename().string()}};
+      const fs::path config = dir / "config.json";
+      if (fs::exists(config)) {
+        const json c = dem::io::read_json_file(config.string());
+        const json& spec = c.contains("spec") ? c["spec"] : c;
+        run["name"] = spec.value("name", std::string());
+        if (spec.contains("sigma_1_kPa")) run["levels"] = spec["sigma_1_kPa"].size();
+      }
+      int done = 0;
+      while (fs::exists(dir / ("level_" + std::to_string(done) + ".json"))) ++done;
+      run["levels_done"] = done;
+      std::string checkpoint;
+      if (fs::is_directory(dir / "checkpoints"))
+        for (const auto& c : fs::directory_iterator(dir / "checkpoints"))
+          if (checkpoint.empty() || c.path().filename().string() > checkpoint)
+            checkpoint = c.path().filename().string();
+      run["checkpoint"] = checkpoint.empty() ? json() : json(checkpoint);
+      run["seconds_since_written"] = seconds_since_written(dir);
+      unfinished.push_back(run);
+    }
+  std::sort(unfinished.begin(), unfinished.end(),
+            [](const json& a, const json& b) { return a["folder"] < b["folder"]; });
+  return {{"folder", evaluations.string()}, {"finished", finished}, {"unfinished", unfinished}};
+}
+
+} // namespace
+
+json calibration_status(const Study& s, const std::string& runs_dir) {
+  const std::string history = (fs::path(runs_dir) / "history.h5").string();
+  const bool exists = fs::exists(history);
+  const auto records =
+      exists ? read_history_patiently(history) : std::map<std::string, std::vector<EvaluationRecord>>{};
+  const int global_budget = s.global.algorithm == "none" ? 0 : s.global.max_evaluations;
+  // The local stage's first point is the best one so far again: a row, read back, not counted.
+  const int local_budget = s.local.algorithm == "none" ? 0 : s.local.max_evaluations + 1;
+  const int replicate_budget = s.replicates - 1;
+  json problems = json::array();
+  long recorded = 0, planned = 0;
+  for (const Problem& p : make_problems(s)) {
+    const auto it = records.find(p.name);
+    const std::vector<EvaluationRecord> none;
+    const auto& r = it == records.end() ? none : it->second;
+    long by_stage[3] = {0, 0, 0}, failed = 0;
+    std::optional<std::size_t> best;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      ++by_stage[static_cast<int>(r[i].stage)];
+      if (!r[i].ok) {
+        ++failed;
+        continue;
+      }
+      if (r[i].stage != Stage::replicate && (!best || r[i].misfit < r[*best].misfit)) best = i;
+    }
+    json pj = {{"name", p.name},
+               {"evaluations", r.size()},
+               {"failed", failed},
+               {"global", {{"recorded", by_stage[0]}, {"at_most", global_budget}}},
+               {"local", {{"recorded", by_stage[1]}, {"at_most", local_budget}}},
+               {"replicate", {{"recorded", by_stage[2]}, {"at_most", replicate_budget}}},
+               {"last_stage", r.empty() ? json() : json(to_string(r.back().stage))}};
+    if (best)
+      pj["best"] = {{"index", *best},
+                    {"misfit", r[*best].misfit},
+                    {"terms",
+                     {{"flow_function", r[*best].terms.flow_function},
+                      {"bulk_density", r[*best].terms.bulk_density},
+                      {"k0", r[*best].terms.k0}}},
+                    {"point", describe_point(s, p, r[*best].x)}};
+    recorded += static_cast<long>(r.size());
+    planned += global_budget + local_budget + replicate_budget;
+    problems.push_back(pj);
+  }
+  json out = {{"format", "calidem-calibration-status"},
+              {"format_version", 1},
+              {"study", s.name},
+              {"study_file", s.file},
+              {"history", history},
+              {"history_exists", exists},
+              {"evaluations", {{"recorded", recorded}, {"planned_at_most", planned}}},
+              {"problems", problems}};
+  if (s.model == "lab") out["runs"] = runs_status(fs::path(runs_dir) / "evaluations");
+  return out;
+}
+
+std::string format_status(const json& st) {
+  std::string out;
+  char b[512];
+  std::snprintf(b, sizeof b, "calibration %s (%s): history %s%s\n", st["study"].get<std::string>().c_str(),
+                st["study_file"].get<std::string>().c_str(), st["history"].get<std::string>().c_str(),
+                st["history_exists"].get<bool>() ? "" : " (none yet)");
+  out += b;
+  std::snprintf(b, sizeof b, "  %-10s %11s %9s %9s %10s %6s  %-11s %s\n", "problem", "evaluations", "global",
+                "local", "replicates", "failed", "best misfit", "at");
+  out += b;
+  const auto stage = [](const json& j) {
+    return std::to_string(j["recorded"].get<long>()) + "/" + std::to_string(j["at_most"].get<long>());
+  };
+  for (const auto& p : st["problems"]) {
+    const bool has_best = p.contains("best");
+    char misfit[32] = "-";
+    if (has_best) std::snprintf(misfit, sizeof misfit, "%.4g", p["best"]["misfit"].get<double>());
+    std::snprintf(b, sizeof b, "  %-10s %11ld %9s %9s %10s %6ld  %-11s %s\n",
+                  p["name"].get<std::string>().c_str(), p["evaluations"].get<long>(),
+                  stage(p["global"]).c_str(), stage(p["local"]).c_str(), stage(p["replicate"]).c_str(),
+                  p["failed"].get<long>(), misfit,
+                  has_best ? p["best"]["point"].get<std::string>().c_str() : "");
+    out += b;
+  }
+  std::snprintf(b, sizeof b,
+                "  %ld evaluations recorded of at most %ld (stages may end early on their tolerances)\n",
+                st["evaluations"]["recorded"].get<long>(), st["evaluations"]["planned_at_most"].get<long>());
+  out += b;
+  if (st.contains("runs")) {
+    const json& runs = st["runs"];
+    std::snprintf(b, sizeof b, "EPT runs in %s: %ld finished, %zu unfinished\n",
+                  runs["folder"].get<std::string>().c_str(), runs["finished"].get<long>(),
+                  runs["unfinished"].size());
+    out += b;
+    for (const auto& r : runs["unfinished"]) {
+      const std::string levels = r.contains("levels") ? std::to_string(r["levels"].get<long>()) : "?";
+      std::snprintf(b, sizeof b, "  %s %s: %ld of %s levels, checkpoint %s, last written %.0f s ago\n",
+                    r["folder"].get<std::string>().c_str(), r.value("name", std::string()).c_str(),
+                    r["levels_done"].get<long>(), levels.c_str(),
+                    r["checkpoint"].is_null() ? "none" : r["checkpoint"].get<std::string>().c_str(),
+                    r["seconds_since_written"].get<double>());
+      out += b;
+    }
+  }
+  return out;
+}
+
+} // namespace calidem::calib

@@ -1,0 +1,95 @@
+// Where a calibration stands (calibration/calib/status.hpp): read while it is cut off half-way,
+// the counts match what was computed, the file is left as it was, the best point is the one
+// the finished calibration reports; unfinished EPT folders are listed with their progress.
+#include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/status.hpp"
+#include "tests/calib/calib_fixtures.hpp"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+using namespace calidem;
+using nlohmann::json;
+
+namespace {
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+} // namespace
+
+TEST_CASE("status: counts by stage part-way, the file untouched, and the best point the report fits") {
+  test::TempDir dir;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
+  j["search"]["global"]["max_evaluations"] = 30;
+  j["search"]["local"]["max_evaluations"] = 20;
+  j["replicates"] = 2;
+  const calib::Study study = calib::load_study(dir.write("study.json", j.dump(2)));
+  const calib::StandinModel model;
+
+  const auto none = calib::calibration_status(study, dir.path("runs"));
+  CHECK_FALSE(none["history_exists"].get<bool>());
+  CHECK(none["evaluations"]["recorded"] == 0);
+  CHECK(none["evaluations"]["planned_at_most"] == 30 + 21 + 1);
+
+  // Cut off after 37 evaluations: the global stage full, the local one begun.
+  REQUIRE_FALSE(calib::calibrate(study, model, {dir.path("runs"), 37, false}).complete);
+  const std::string history = dir.path("runs/history.h5");
+  const std::string before = bytes_of(history);
+  const auto part = calib::calibration_status(study, dir.path("runs"));
+  CHECK(bytes_of(history) == before);
+  REQUIRE(part["problems"].size() == 1);
+  const json& p = part["problems"][0];
+  CHECK(p["name"] == "joint");
+  CHECK(p["evaluations"] == 37);
+  CHECK(p["global"]["recorded"] == 30);
+  CHECK(p["local"]["recorded"] == 7);
+  CHECK(p["replicate"]["recorded"] == 0);
+  CHECK(p["last_stage"] == "local");
+  CHECK(part["evaluations"]["recorded"] == 37);
+  CHECK_FALSE(part.contains("runs")); // the stand-in keeps no run folders
+  const std::string text = calib::format_status(part);
+  CHECK(text.find("joint") != std::string::npos);
+  CHECK(text.find("30/30") != std::string::npos);
+
+  // Finished: the best search point is the report's fitted one; the replicate is counted apart.
+  const auto done = calib::calibrate(study, model, {dir.path("runs"), -1, false});
+  REQUIRE(done.complete);
+  const auto end = calib::calibration_status(study, dir.path("runs"));
+  const json& q = end["problems"][0];
+  CHECK(q["replicate"]["recorded"] == 1);
+  CHECK(q["evaluations"] == done.report["evaluations"]);
+  CHECK(q["best"]["misfit"].get<double>() == done.report["misfit"].get<double>());
+}
+
+TEST_CASE("status: a lab study's unfinished EPT runs with their levels and latest checkpoint") {
+  namespace fs = std::filesystem;
+  test::TempDir dir;
+  calib::Study study = calib::load_study(
+      dir.write("study.json", test::synthetic_study(test::write_synthetic_data(dir, {})).dump(2)));
+  study.model = "lab"; // only the folders are read: none of them is run
+  fs::create_directories(dir.path("runs/evaluations/eval_b/checkpoints"));
+  dir.write("runs/evaluations/eval_b/config.json",
+            R"({"spec": {"name": "joint_e4_mc_2", "sigma_1_kPa": [20, 40, 60]}})");
+  dir.write("runs/evaluations/eval_b/level_0.json", "{}");
+  dir.write("runs/evaluations/eval_b/checkpoints/sigma_1_0.h5", "");
+  fs::create_directories(dir.path("runs/evaluations/eval_a"));
+  dir.write("runs/evaluations/eval_a/summary.json", "{}");
+  const auto st = calib::calibration_status(study, dir.path("runs"));
+  REQUIRE(st.contains("runs"));
+  CHECK(st["runs"]["finished"] == 1);
+  REQUIRE(st["runs"]["unfinished"].size() == 1);
+  const json& r = st["runs"]["unfinished"][0];
+  CHECK(r["folder"] == "eval_b");
+  CHECK(r["name"] == "joint_e4_mc_2");
+  CHECK(r["levels"] == 3);
+  CHECK(r["levels_done"] == 1);
+  CHECK(r["checkpoint"] == "sigma_1_0.h5");
+  CHECK(calib::format_status(st).find("eval_b joint_e4_mc_2: 1 of 3 levels, checkpoint sigma_1_0.h5") !=
+        std::string::npos);
+}
