@@ -194,7 +194,8 @@ struct Contents {
 Contents read_contents(const std::string& path) {
   Contents c;
   try {
-    const Hdf5File f = Hdf5File::open(path, false);
+    // No lock: a reader must never stop the calibration's next append (see History::append).
+    const Hdf5File f = Hdf5File::open(path, false, Hdf5File::Locking::off);
     const Hdf5Group root = f.root();
     if (!root.has_attribute("format") || root.string_attribute("format") != format_name)
       throw dem::InputError(path, "not a calibration history (attribute format is not " +
@@ -252,8 +253,12 @@ std::vector<EvaluationRecord> History::records(const std::string& problem) const
 
 void History::append(const std::string& problem, const ProblemShape& shape, const EvaluationRecord& r) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  // Opened per evaluation: between evaluations the file is closed and complete on disk.
-  Hdf5File f = Hdf5File::open(path_, true);
+  // Opened per evaluation: between evaluations the file is closed and complete on disk. Without
+  // HDF5's file lock: with it, anyone reading the history in another process at that moment
+  // (`calidem status`, h5dump, h5py keeping it open) would make the open fail and stop the
+  // calibration. The appends themselves are serialised by mutex_; a reader that meets one
+  // half-written sees rows past "committed" or an error, and reads again.
+  Hdf5File f = Hdf5File::open(path_, true, Hdf5File::Locking::off);
   Hdf5Group root = f.root();
   append_record(root, problem, shape, r);
   f.flush();

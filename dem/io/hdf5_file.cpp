@@ -582,10 +582,11 @@ Hdf5Dataset Hdf5Group::open_dataset(const std::string& name) const {
 namespace {
 // Format 1.8 or later: needed for link creation order and compact groups; every HDF5 reader
 // of the last decade (h5py, ParaView, HDFView) reads it.
-detail::Id file_access(const std::string& file) {
+detail::Id file_access(const std::string& file, bool locking = true) {
   detail::Id fapl = plist_id(check(H5Pcreate(H5P_FILE_ACCESS), file, "", "cannot make a property list"));
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), file, "",
         "cannot set a property");
+  if (!locking) check(H5Pset_file_locking(fapl.get(), false, true), file, "", "cannot turn file locking off");
   return fapl;
 }
 } // namespace
@@ -600,7 +601,7 @@ Hdf5File Hdf5File::create(const std::string& path, bool overwrite) {
   return Hdf5File(detail::Id(check(f, path, "", "cannot create the file"), H5Fclose), path);
 }
 
-Hdf5File Hdf5File::open(const std::string& path, bool writable) {
+Hdf5File Hdf5File::open(const std::string& path, bool writable, Locking locking) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Hdf5Error(path, "", "no such file");
   Silence quiet;
@@ -609,7 +610,7 @@ Hdf5File Hdf5File::open(const std::string& path, bool writable) {
     H5Eclear2(H5E_DEFAULT);
     throw Hdf5Error(path, "", "is not an HDF5 file");
   }
-  detail::Id fapl = file_access(path);
+  detail::Id fapl = file_access(path, locking == Locking::on);
   const hid_t f = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl.get());
   return Hdf5File(detail::Id(check(f, path, "", "cannot open the file"), H5Fclose), path);
 }

@@ -155,8 +155,11 @@ class Hdf5File {
 public:
   /// Creates a file; an existing one is replaced if `overwrite`, else it is an error.
   static Hdf5File create(const std::string& path, bool overwrite = true);
+  /// Whether HDF5 locks the file (flock) while it is open: with a lock, opening a file to write
+  /// fails while another process reads it, and the other way round.
+  enum class Locking { on, off };
   /// Opens an existing HDF5 file; a missing or non-HDF5 file is an Hdf5Error.
-  static Hdf5File open(const std::string& path, bool writable = false);
+  static Hdf5File open(const std::string& path, bool writable = false, Locking locking = Locking::on);
 
   Hdf5Group root() const;
   Hdf5Group group(const std::string& path) const { return root().open_group(path); }

@@ -2,14 +2,18 @@
 // the counts match what was computed, the file is left as it was, the best point is the one
 // the finished calibration reports; unfinished EPT folders are listed with their progress.
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/history.hpp"
 #include "calibration/calib/status.hpp"
 #include "tests/calib/calib_fixtures.hpp"
 
 #include <doctest/doctest.h>
 
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sys/file.h>
+#include <unistd.h>
 
 using namespace calidem;
 using nlohmann::json;
@@ -92,4 +96,31 @@ TEST_CASE("status: a lab study's unfinished EPT runs with their levels and lates
   CHECK(r["checkpoint"] == "sigma_1_0.h5");
   CHECK(calib::format_status(st).find("eval_b joint_e4_mc_2: 1 of 3 levels, checkpoint sigma_1_0.h5") !=
         std::string::npos);
+}
+
+TEST_CASE("status: a reader holding the history open does not stop the calibration's next append") {
+  test::TempDir dir;
+  const std::string path = dir.path("history.h5");
+  calib::History history(path, "{}");
+  const calib::ProblemShape shape{1, {2}};
+  calib::EvaluationRecord r;
+  r.x = {0.5};
+  r.misfit = 3;
+  calib::MoistureRecord m;
+  m.outputs.sigma_u = {1e3, 2e3};
+  m.outputs.bulk_density = {2000, 2100};
+  r.moisture = {m};
+  history.append("mc_1", shape, r);
+  {
+    // What `calidem status`, h5dump or h5py in another process do: HDF5 takes a shared lock on
+    // the file while it reads (flock, as here), and h5py may keep it for a long time.
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    REQUIRE(fd >= 0);
+    REQUIRE(::flock(fd, LOCK_SH | LOCK_NB) == 0);
+    r.misfit = 2;
+    CHECK_NOTHROW(history.append("mc_1", shape, r));
+    CHECK(calib::read_history(path).at("mc_1").size() == 2); // and a reader meanwhile
+    ::close(fd);
+  }
+  CHECK(calib::read_history(path).at("mc_1").size() == 2);
 }
