@@ -49,12 +49,15 @@ double seconds_since_written(const fs::path& dir) {
 json runs_status(const fs::path& evaluations) {
   json unfinished = json::array();
   long finished = 0;
+  double finished_wall = 0; // s, the finished runs' own compute time (summary cost; no waiting)
   if (fs::is_directory(evaluations))
     for (const auto& e : fs::directory_iterator(evaluations)) {
       if (!e.is_directory()) continue;
       const fs::path dir = e.path();
       if (lab::ept_finished(dir.string())) {
         ++finished;
+        const json summary = dem::io::read_json_file(lab::output::summary_path(dir.string()));
+        if (summary.contains("cost")) finished_wall += summary["cost"].value("wall_s", 0.0);
         continue;
       }
       json run = {{"folder", dir.filename().string()}};
@@ -79,7 +82,11 @@ json runs_status(const fs::path& evaluations) {
     }
   std::sort(unfinished.begin(), unfinished.end(),
             [](const json& a, const json& b) { return a["folder"] < b["folder"]; });
-  return {{"folder", evaluations.string()}, {"finished", finished}, {"unfinished", unfinished}};
+  return {
+      {"folder", evaluations.string()},
+      {"finished", finished},
+      {"mean_wall_s_finished", finished > 0 ? json(finished_wall / static_cast<double>(finished)) : json()},
+      {"unfinished", unfinished}};
 }
 
 } // namespace
@@ -134,7 +141,10 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
               {"study_file", s.file},
               {"history", history},
               {"history_exists", exists},
-              {"evaluations", {{"recorded", recorded}, {"planned_at_most", planned}}},
+              {"evaluations",
+               {{"recorded", recorded},
+                {"planned_at_most", planned},
+                {"left_at_most", std::max(0L, planned - recorded)}}},
               {"problems", problems}};
   if (s.model == "lab") out["runs"] = runs_status(fs::path(runs_dir) / "evaluations");
   return out;
@@ -164,9 +174,12 @@ std::string format_status(const json& st) {
                   has_best ? p["best"]["point"].get<std::string>().c_str() : "");
     out += b;
   }
-  std::snprintf(b, sizeof b,
-                "  %ld evaluations recorded of at most %ld (stages may end early on their tolerances)\n",
-                st["evaluations"]["recorded"].get<long>(), st["evaluations"]["planned_at_most"].get<long>());
+  const json& ev = st["evaluations"];
+  std::snprintf(
+      b, sizeof b,
+      "  %ld evaluations recorded of at most %ld, so at most %ld left (stages may end early on their "
+      "tolerances)\n",
+      ev["recorded"].get<long>(), ev["planned_at_most"].get<long>(), ev["left_at_most"].get<long>());
   out += b;
   if (st.contains("runs")) {
     const json& runs = st["runs"];
@@ -174,6 +187,11 @@ std::string format_status(const json& st) {
                   runs["folder"].get<std::string>().c_str(), runs["finished"].get<long>(),
                   runs["unfinished"].size());
     out += b;
+    if (!runs["mean_wall_s_finished"].is_null()) {
+      std::snprintf(b, sizeof b, "  a finished run computed for %.1f min of wall time on average\n",
+                    runs["mean_wall_s_finished"].get<double>() / 60);
+      out += b;
+    }
     for (const auto& r : runs["unfinished"]) {
       const std::string levels = r.contains("levels") ? std::to_string(r["levels"].get<long>()) : "?";
       std::snprintf(b, sizeof b, "  %s %s: %ld of %s levels, checkpoint %s, last written %.0f s ago\n",

@@ -56,6 +56,7 @@ TEST_CASE("status: counts by stage part-way, the file untouched, and the best po
   CHECK(p["replicate"]["recorded"] == 0);
   CHECK(p["last_stage"] == "local");
   CHECK(part["evaluations"]["recorded"] == 37);
+  CHECK(part["evaluations"]["left_at_most"] == 52 - 37);
   CHECK_FALSE(part.contains("runs")); // the stand-in keeps no run folders
   const std::string text = calib::format_status(part);
   CHECK(text.find("joint") != std::string::npos);
@@ -83,10 +84,11 @@ TEST_CASE("status: a lab study's unfinished EPT runs with their levels and lates
   dir.write("runs/evaluations/eval_b/level_0.json", "{}");
   dir.write("runs/evaluations/eval_b/checkpoints/sigma_1_0.h5", "");
   fs::create_directories(dir.path("runs/evaluations/eval_a"));
-  dir.write("runs/evaluations/eval_a/summary.json", "{}");
+  dir.write("runs/evaluations/eval_a/summary.json", R"({"cost": {"steps": 1000, "wall_s": 120}})");
   const auto st = calib::calibration_status(study, dir.path("runs"));
   REQUIRE(st.contains("runs"));
   CHECK(st["runs"]["finished"] == 1);
+  CHECK(st["runs"]["mean_wall_s_finished"] == 120.0);
   REQUIRE(st["runs"]["unfinished"].size() == 1);
   const json& r = st["runs"]["unfinished"][0];
   CHECK(r["folder"] == "eval_b");
