@@ -61,7 +61,9 @@ template <class Normal> struct ContactLaw {
   MindlinTangential tangential;
 
   struct History {
-    typename Normal::History normal{};
+    // Hertz remembers nothing: without no_unique_address its empty history would still take
+    // 8 bytes (1, padded) of every listed pair's 24-byte tangential spring.
+    [[no_unique_address]] typename Normal::History normal{};
     MindlinTangential::History tangential{};
     /// The same contact seen with bodies 1 and 2 exchanged (renumbering can swap them): the
     /// normal histories are symmetric, the tangential spring changes sign.
