@@ -89,6 +89,34 @@ json runs_status(const fs::path& evaluations) {
       {"unfinished", unfinished}};
 }
 
+/// The runs part of a status, as text (nothing for a model without run folders).
+std::string format_runs(const json& st) {
+  std::string out;
+  char b[512];
+  if (st.contains("runs")) {
+    const json& runs = st["runs"];
+    std::snprintf(b, sizeof b, "EPT runs in %s: %ld finished, %zu unfinished\n",
+                  runs["folder"].get<std::string>().c_str(), runs["finished"].get<long>(),
+                  runs["unfinished"].size());
+    out += b;
+    if (!runs["mean_wall_s_finished"].is_null()) {
+      std::snprintf(b, sizeof b, "  a finished run computed for %.1f min of wall time on average\n",
+                    runs["mean_wall_s_finished"].get<double>() / 60);
+      out += b;
+    }
+    for (const auto& r : runs["unfinished"]) {
+      const std::string levels = r.contains("levels") ? std::to_string(r["levels"].get<long>()) : "?";
+      std::snprintf(b, sizeof b, "  %s %s: %ld of %s levels, checkpoint %s, last written %.0f s ago\n",
+                    r["folder"].get<std::string>().c_str(), r.value("name", std::string()).c_str(),
+                    r["levels_done"].get<long>(), levels.c_str(),
+                    r["checkpoint"].is_null() ? "none" : r["checkpoint"].get<std::string>().c_str(),
+                    r["seconds_since_written"].get<double>());
+      out += b;
+    }
+  }
+  return out;
+}
+
 } // namespace
 
 json calibration_status(const Study& s, const std::string& runs_dir) {
@@ -150,9 +178,28 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
   return out;
 }
 
+json sensitivity_status(const SensitivityStudy& s, const std::string& runs_dir) {
+  const long k = static_cast<long>(s.parameters.size());
+  const long morris = s.morris ? s.morris->trajectories * (k + 1) : 0, lhs = s.lhs ? s.lhs->samples : 0;
+  json out = {{"format", "calidem-sensitivity-status"},
+              {"format_version", 1},
+              {"study", s.name},
+              {"study_file", s.file},
+              {"design_points", {{"morris", morris}, {"lhs", lhs}, {"total", morris + lhs}}}};
+  if (s.model == "lab") out["runs"] = runs_status(fs::path(runs_dir) / "evaluations");
+  return out;
+}
+
 std::string format_status(const json& st) {
   std::string out;
   char b[512];
+  if (st["format"] == "calidem-sensitivity-status") {
+    const json& d = st["design_points"];
+    std::snprintf(b, sizeof b, "sensitivity %s (%s): %ld design points (Morris %ld, LHS %ld)\n",
+                  st["study"].get<std::string>().c_str(), st["study_file"].get<std::string>().c_str(),
+                  d["total"].get<long>(), d["morris"].get<long>(), d["lhs"].get<long>());
+    return b + format_runs(st);
+  }
   std::snprintf(b, sizeof b, "calibration %s (%s): history %s%s\n", st["study"].get<std::string>().c_str(),
                 st["study_file"].get<std::string>().c_str(), st["history"].get<std::string>().c_str(),
                 st["history_exists"].get<bool>() ? "" : " (none yet)");
@@ -181,28 +228,7 @@ std::string format_status(const json& st) {
       "tolerances)\n",
       ev["recorded"].get<long>(), ev["planned_at_most"].get<long>(), ev["left_at_most"].get<long>());
   out += b;
-  if (st.contains("runs")) {
-    const json& runs = st["runs"];
-    std::snprintf(b, sizeof b, "EPT runs in %s: %ld finished, %zu unfinished\n",
-                  runs["folder"].get<std::string>().c_str(), runs["finished"].get<long>(),
-                  runs["unfinished"].size());
-    out += b;
-    if (!runs["mean_wall_s_finished"].is_null()) {
-      std::snprintf(b, sizeof b, "  a finished run computed for %.1f min of wall time on average\n",
-                    runs["mean_wall_s_finished"].get<double>() / 60);
-      out += b;
-    }
-    for (const auto& r : runs["unfinished"]) {
-      const std::string levels = r.contains("levels") ? std::to_string(r["levels"].get<long>()) : "?";
-      std::snprintf(b, sizeof b, "  %s %s: %ld of %s levels, checkpoint %s, last written %.0f s ago\n",
-                    r["folder"].get<std::string>().c_str(), r.value("name", std::string()).c_str(),
-                    r["levels_done"].get<long>(), levels.c_str(),
-                    r["checkpoint"].is_null() ? "none" : r["checkpoint"].get<std::string>().c_str(),
-                    r["seconds_since_written"].get<double>());
-      out += b;
-    }
-  }
-  return out;
+  return out + format_runs(st);
 }
 
 } // namespace calidem::calib

@@ -4,6 +4,7 @@
 // problem the evaluations recorded by stage against the study's budget, the failures and the best
 // point so far; for the lab model, the EPT runs finished and unfinished (levels done, latest
 // checkpoint, when last written).
+#include "calibration/calib/sensitivity_study.hpp"
 #include "calibration/calib/study.hpp"
 
 #include <string>
@@ -16,7 +17,12 @@ namespace calidem::calib {
 /// with no history yet has zero evaluations. Layout in README "Calibration status".
 nlohmann::json calibration_status(const Study& study, const std::string& runs_dir);
 
-/// The status as text, a line per problem and per unfinished run.
+/// The status of a sensitivity study's runs in runs_dir: the design points it needs (Morris
+/// trajectories x (parameters + 1), plus the LHS samples) and, for the lab model, its EPT runs
+/// finished and unfinished, as above.
+nlohmann::json sensitivity_status(const SensitivityStudy& study, const std::string& runs_dir);
+
+/// Either status as text, a line per problem and per unfinished run.
 std::string format_status(const nlohmann::json& status);
 
 } // namespace calidem::calib

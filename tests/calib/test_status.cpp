@@ -126,3 +126,21 @@ TEST_CASE("status: a reader holding the history open does not stop the calibrati
   }
   CHECK(calib::read_history(path).at("mc_1").size() == 2);
 }
+
+TEST_CASE("status: a sensitivity study needs as many design points as its designs evaluate") {
+  test::TempDir dir;
+  // The shipped study on the stand-in (seconds): the count status gives is what the run does.
+  auto j = nlohmann::json::parse(test::read_text(test::source_path("studies/sensitivity.json")));
+  j["model"] = "standin";
+  const auto s = calib::parse_sensitivity_study(j, dir.write("sens.json", j.dump()));
+  const calib::StandinModel model;
+  const auto report = calib::run_sensitivity(s, model, 1);
+  const auto st = calib::sensitivity_status(s, dir.path("runs"));
+  CHECK(st["design_points"]["morris"] == report["morris"]["evaluations"]);
+  CHECK(st["design_points"]["lhs"] == report["lhs"]["samples"]);
+  CHECK_FALSE(st.contains("runs"));
+  const std::string m = std::to_string(st["design_points"]["morris"].get<long>()),
+                    l = std::to_string(st["design_points"]["lhs"].get<long>());
+  CHECK(calib::format_status(st).find("design points (Morris " + m + ", LHS " + l + ")") !=
+        std::string::npos);
+}
