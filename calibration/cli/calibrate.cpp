@@ -3,6 +3,7 @@
 // writing reports/<study>/report.json. Interrupted (or stopped by --max-evaluations), the same
 // command resumes from the history.
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/status.hpp"
 #include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
 #include "calibration/lab/ept.hpp"
@@ -29,6 +30,17 @@ int calibrate(const Args& args) {
               study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
               study.joint() ? " (joint)" : " (one search per moisture content)",
               (fs::path(o.runs_dir) / "history.h5").string().c_str());
+  if (fs::exists(fs::path(o.runs_dir) / "history.h5")) { // a restart: say where it stands
+    const auto st = calib::calibration_status(study, o.runs_dir);
+    std::printf("  resuming: %ld evaluations recorded, at most %ld left",
+                st["evaluations"]["recorded"].get<long>(), st["evaluations"]["left_at_most"].get<long>());
+    if (st.contains("runs"))
+      std::printf("; %ld EPT runs finished, %zu cut off (they resume first)",
+                  st["runs"]["finished"].get<long>(), st["runs"]["unfinished"].size());
+    const bool default_runs = o.runs_dir == (fs::path("runs") / study.name).string();
+    std::printf(" (calidem status %s%s%s for more)\n", a.positional[0].c_str(),
+                default_runs ? "" : " --runs ", default_runs ? "" : o.runs_dir.c_str());
+  }
   auto r = calib::calibrate(study, *model, o);
   if (!r.complete) {
     std::printf("stopped after %ld new evaluation(s) (%ld replayed from the history); run the same command "

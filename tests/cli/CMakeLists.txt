@@ -108,3 +108,10 @@ add_test(NAME cli:bench-repeated-thread-count
          COMMAND $<TARGET_FILE:calidem> bench --workload A --spheres 500 --steps 5 --threads 1,2,1 --repeat 1)
 set_tests_properties(cli:bench-repeated-thread-count PROPERTIES LABELS cli FAIL_REGULAR_EXPRESSION
                                                                  "workload A: 0 bodies")
+
+# A calibration stopped part-way: restarted, it says where it stands; calidem status agrees.
+add_test(NAME cli:calibrate-status
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DSTUDY=studies/quickstart_standin.json
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/calibrate-status -P ${CLI_DIR}/check_calibrate_status.cmake
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli:calibrate-status PROPERTIES LABELS cli)
