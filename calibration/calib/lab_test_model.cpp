@@ -64,7 +64,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   // back a finished run.
   const std::lock_guard<std::mutex> in_folder(*folder_lock);
   const bool finished = lab::ept_finished(dir);
-  // A run cut off earlier left its checkpoint (or finished levels): it goes before new runs.
+  // A run cut off earlier left a checkpoint in checkpoints/: it takes a core before new runs.
   const fs::path checkpoints = fs::path(dir) / "checkpoints";
   const bool resumed = !finished && fs::is_directory(checkpoints) && !fs::is_empty(checkpoints);
   if (in.core && !finished)

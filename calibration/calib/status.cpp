@@ -21,8 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The running calibration opens the history for a few milliseconds per evaluation; a read that
-/// meets it (HDF5 locks the file) is tried again before the error is believed.
+/// The running calibration appends to the history for a few milliseconds per evaluation, and
+/// HDF5 has no journal: a read that meets an append half-done can fail, and is tried again
+/// before the error is believed.
 std::map<std::string, std::vector<EvaluationRecord>> read_history_patiently(const std::string& path) {
   for (int attempt = 0;; ++attempt) {
     try {
@@ -34,13 +35,16 @@ std::map<std::string, std::vector<EvaluationRecord>> read_history_patiently(cons
   }
 }
 
-/// Seconds since the newest file directly in `dir` (or its checkpoints/) was written.
+/// Seconds since the newest file directly in `dir` (or its checkpoints/) was written. The run may
+/// replace its checkpoint meanwhile: a file gone since the listing is skipped.
 double seconds_since_written(const fs::path& dir) {
   std::optional<fs::file_time_type> newest;
   for (const fs::path& d : {dir, dir / "checkpoints"}) {
-    if (!fs::is_directory(d)) continue;
-    for (const auto& e : fs::directory_iterator(d))
-      if (e.is_regular_file() && (!newest || e.last_write_time() > *newest)) newest = e.last_write_time();
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(d, ec)) {
+      const auto t = e.last_write_time(ec);
+      if (!ec && e.is_regular_file(ec) && (!newest || t > *newest)) newest = t;
+    }
   }
   if (!newest) return 0;
   return std::chrono::duration<double>(fs::file_time_type::clock::now() - *newest).count();
@@ -72,10 +76,10 @@ json runs_status(const fs::path& evaluations) {
       while (fs::exists(dir / ("level_" + std::to_string(done) + ".json"))) ++done;
       run["levels_done"] = done;
       std::string checkpoint;
-      if (fs::is_directory(dir / "checkpoints"))
-        for (const auto& c : fs::directory_iterator(dir / "checkpoints"))
-          if (checkpoint.empty() || c.path().filename().string() > checkpoint)
-            checkpoint = c.path().filename().string();
+      std::error_code ec;
+      for (const auto& c : fs::directory_iterator(dir / "checkpoints", ec))
+        if (checkpoint.empty() || c.path().filename().string() > checkpoint)
+          checkpoint = c.path().filename().string();
       run["checkpoint"] = checkpoint.empty() ? json() : json(checkpoint);
       run["seconds_since_written"] = seconds_since_written(dir);
       unfinished.push_back(run);
