@@ -154,7 +154,7 @@ DEM_ALWAYS_INLINE Vec3 World::body_angular_velocity(std::size_t b) const {
   return angular_velocity(bodies_.orientation[b], bodies_.angular_momentum[b], bodies_.principal_inertia[b]);
 }
 
-Vec3 World::axial_angular_velocity(std::size_t b, int s, const Vec3& axis) const {
+DEM_ALWAYS_INLINE Vec3 World::axial_angular_velocity(std::size_t b, int s, const Vec3& axis) const {
   const Vec3& inv = bodies_.inverse_inertia[b];
   return axisymmetric_angular_velocity(axis, bodies_.angular_momentum[b], inv[s], inv[(s + 1) % 3]);
 }
@@ -185,7 +185,7 @@ DEM_ALWAYS_INLINE void World::update_spheres(std::size_t b) {
   }
 }
 
-void World::update_axial_spheres(std::size_t b, int k, const Vec3& axis) {
+DEM_ALWAYS_INLINE void World::update_axial_spheres(std::size_t b, int k, const Vec3& axis) {
   const Vec3& x = bodies_.position[b];
   const Vec3& v = bodies_.velocity[b];
   const Vec3& w = bodies_.angular_velocity[b];
