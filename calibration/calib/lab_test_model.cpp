@@ -77,8 +77,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   const std::string who = (in.label.empty() ? std::string("evaluation") : in.label) + " (" +
                           fs::path(dir).filename().string() + ")";
   if (progress_ == RunProgress::levels && !finished) {
-    int levels_done = 0;
-    while (fs::exists(fs::path(dir) / ("level_" + std::to_string(levels_done) + ".json"))) ++levels_done;
+    const int levels_done = lab::ept_levels_written(dir);
     const std::string levels = std::to_string(in.sigma_1.size());
     const std::string how = resumed
                                 ? "resumed after " + std::to_string(levels_done) + " of " + levels + " levels"

@@ -72,9 +72,7 @@ json runs_status(const fs::path& evaluations) {
         run["name"] = spec.value("name", std::string());
         if (spec.contains("sigma_1_kPa")) run["levels"] = spec["sigma_1_kPa"].size();
       }
-      int done = 0;
-      while (fs::exists(dir / ("level_" + std::to_string(done) + ".json"))) ++done;
-      run["levels_done"] = done;
+      run["levels_done"] = lab::ept_levels_written(dir.string());
       std::string checkpoint;
       std::error_code ec;
       for (const auto& c : fs::directory_iterator(dir / "checkpoints", ec))

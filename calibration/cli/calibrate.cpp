@@ -37,9 +37,8 @@ int calibrate(const Args& args) {
     if (st.contains("runs"))
       std::printf("; %ld EPT runs finished, %zu cut off (they resume first)",
                   st["runs"]["finished"].get<long>(), st["runs"]["unfinished"].size());
-    const bool default_runs = o.runs_dir == (fs::path("runs") / study.name).string();
     std::printf(" (calidem status %s%s%s for more)\n", a.positional[0].c_str(),
-                default_runs ? "" : " --runs ", default_runs ? "" : o.runs_dir.c_str());
+                a.has("runs") ? " --runs " : "", a.has("runs") ? o.runs_dir.c_str() : "");
   }
   auto r = calib::calibrate(study, *model, o);
   if (!r.complete) {

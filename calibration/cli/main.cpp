@@ -43,9 +43,9 @@ const Command commands[] = {
      "fit contact parameters to lab data (resumable; exit 3 when stopped early)",
      calidem::cli::calibrate},
     {"status",
-     "status STUDY.json [--runs DIR] [--json 1]   where a calibration stands (evaluations per stage, best so "
-     "far, "
-     "unfinished EPT runs), or a sensitivity study (design points, EPT runs); safe while it runs",
+     "status STUDY.json [--runs DIR] [--json 1]   where a calibration stands (evaluations per stage, "
+     "best so far, unfinished EPT runs) or a sensitivity study (design points, EPT runs); "
+     "safe while it runs",
      calidem::cli::status},
     {"map",
      "map REPORT.json [--output FILE]   surface energy against moisture content from a calibration report",

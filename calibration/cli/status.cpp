@@ -24,7 +24,7 @@ int status(const Args& args) {
     const auto s = calib::parse_sensitivity_study(j, file);
     st = calib::sensitivity_status(s, a.get("runs", (fs::path("runs") / s.name).string()));
   } else {
-    const calib::Study study = calib::load_study(file);
+    const calib::Study study = calib::parse_study(j, file);
     st = calib::calibration_status(study, a.get("runs", (fs::path("runs") / study.name).string()));
   }
   if (a.integer("json", 0, 0, 1) == 1)

@@ -152,6 +152,12 @@ bool ept_finished(const std::string& dir) {
   return fs::exists(output::summary_path(dir));
 }
 
+int ept_levels_written(const std::string& dir) {
+  int k = 0;
+  while (fs::exists(level_path(dir, k))) ++k;
+  return k;
+}
+
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   if (spec.sigma_1.empty())
     throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");

@@ -39,6 +39,9 @@ struct RunOptions {
 /// back instead of rerunning.
 bool ept_finished(const std::string& dir);
 
+/// How many levels of the test in `dir` are finished (level_0.json, level_1.json, ... in turn).
+int ept_levels_written(const std::string& dir);
+
 /// Runs or resumes the flow-function test of `spec` (unscaled: its fidelity is applied here)
 /// and returns the summary, also written to output_dir/summary.json. Throws InputError if the
 /// folder holds a run of another spec, std::runtime_error (naming the stage) if a stage fails.
