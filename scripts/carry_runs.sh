@@ -4,7 +4,7 @@
 # latest checkpoint; never the HDF5 records. A calibration folder (one with history.h5) carries its
 # history and its evaluations' folders the same way: a finished EPT is read back from its
 # summary.json by the other moisture contents' searches that ask for the same point. A sensitivity
-# folder (evaluations/ without a history) carries its design points' folders.
+# or predict folder (evaluations/ without a history) carries its runs' folders the same way.
 # Usage: scripts/carry_runs.sh runs/paper_table2 runs/kprs_surface_energy ...
 # (see runs/README.md). Commit afterwards with a message that says the runs are unfinished.
 set -euo pipefail
@@ -15,11 +15,9 @@ for top in "$@"; do
   if [ -f "$top/history.h5" ]; then
     git add -f "$top/history.h5"
     echo "carried $top/history.h5"
-    dirs=("$top"/evaluations/*/)
-  elif [ -d "$top/evaluations" ]; then
-    # A sensitivity study: no history, each design point's EPT folder under evaluations/.
-    dirs=("$top"/evaluations/*/)
   fi
+  # A calibration, sensitivity or predict folder keeps each EPT run under evaluations/.
+  [ -d "$top/evaluations" ] && dirs=("$top"/evaluations/*/)
   for dir in "${dirs[@]}"; do
     dir="${dir%/}"
     [ -f "$dir/config.json" ] || continue
