@@ -1030,12 +1030,24 @@ def read_sensitivity(r):
             out["morris"]["effects"][o] = {
                 p: {k: r.get(r.get(per, p, f"morris.effects.{o}", "dict"), k, f"morris.effects.{o}.{p}", "number")
                     for k in ("mu", "mu_star", "sigma")} for p in names}
+            for p in names:  # elementary effects used (older reports: all of them)
+                n = r.get(per[p], "effects", f"morris.effects.{o}.{p}", "int", optional=True)
+                out["morris"]["effects"][o][p]["effects"] = n
     lh = r.get(s, "lhs", "", "dict", optional=True)
     if lh is not None:
         sp = r.get(lh, "spearman", "lhs", "dict")
         out["lhs"] = {"samples": r.get(lh, "samples", "lhs", "int"),
                       "spearman": {o: {p: r.get(r.get(sp, o, "lhs.spearman", "dict"), p, f"lhs.spearman.{o}", "number")
                                        for p in names} for o in out["outputs"]}}
+        used = r.get(lh, "samples_used", "lhs", "dict", optional=True) or {}
+        out["lhs"]["samples_used"] = {o: r.get(used, o, "lhs.samples_used", "int", optional=True)
+                                      for o in out["outputs"]}
+    out["failures"] = []
+    for i, fl in enumerate(r.get(s, "failures", "", "list", optional=True) or []):
+        w = f"failures[{i}]"
+        out["failures"].append({"point": r.get(fl, "point", w, "int"), "label": r.get(fl, "label", w, "str"),
+                                "error": r.get(fl, "error", w, "str"),
+                                "outputs_missing": r.get(fl, "outputs_missing", w, "list")})
     if mo is None and lh is None:
         r.fail("morris", "missing (and no lhs): nothing to draw")
     return out
@@ -1450,15 +1462,30 @@ def write_sensitivity_summary(sens, figs, folder):
         m = sens["morris"]
         lines += ["", f"## Morris ({m['trajectories']} trajectories, {m['levels']} levels, {m['evaluations']} "
                       "evaluations): μ* / σ per whole bound range, in output units", ""]
-        rows = [[" ".join(output_label(o)).replace(" 1", "")] +
-                [f"{m['effects'][o][p]['mu_star']:.3g} / {m['effects'][o][p]['sigma']:.3g}" for p in names]
-                for o in sens["outputs"]]
+        full = m["trajectories"]  # elementary effects per parameter when no design point failed
+
+        def cell(e):
+            n = e.get("effects")
+            return f"{fmt(e['mu_star'])} / {fmt(e['sigma'])}" + (f" ({n} of {full})" if n is not None and n != full else "")
+        def with_unit(o):  # "σu at 100 kPa (kPa)"; a dimensionless output has no unit
+            lab, unit = output_label(o)
+            return lab if unit == "1" else f"{lab} ({unit})"
+        rows = [[with_unit(o)] + [cell(m["effects"][o][p]) for p in names] for o in sens["outputs"]]
         lines.append(md_table(["output (unit)"] + [PARAMETER_LABELS.get(p, p) for p in names], rows))
+        if any(e.get("effects") not in (None, full) for o in sens["outputs"] for e in m["effects"][o].values()):
+            lines += ["", f"(n of {full}): the elementary effects left after the failed design points (below)."]
     if "lhs" in sens:
         lines += ["", f"## Latin hypercube ({sens['lhs']['samples']} samples): Spearman rank correlation", ""]
+        used = sens["lhs"].get("samples_used", {})
         rows = [[output_label(o)[0]] + [fmt(sens["lhs"]["spearman"][o][p], 2, signed=True) for p in names]
-                for o in sens["outputs"]]
-        lines.append(md_table(["output"] + [PARAMETER_LABELS.get(p, p) for p in names], rows))
+                + [str(used.get(o)) if used.get(o) is not None else "—"] for o in sens["outputs"]]
+        lines.append(md_table(["output"] + [PARAMETER_LABELS.get(p, p) for p in names] + ["samples used"], rows))
+    if sens.get("failures"):
+        lines += ["", f"## Failed design points ({len(sens['failures'])})", "",
+                  "Their missing outputs are left out of the statistics above; the outputs they did give are used.", ""]
+        lines.append(md_table(["point", "outputs missing", "error"],
+                              [[f"`{f['label']}`", str(len(f["outputs_missing"])), f["error"].replace("|", "/")]
+                               for f in sens["failures"]]))
     lines += [""] + md_provenance(sens) + [""]
     path = os.path.join(folder, "summary.md")
     with open(path, "w", encoding="utf-8") as f:

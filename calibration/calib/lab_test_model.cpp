@@ -3,8 +3,11 @@
 #include "calibration/calib/sha256.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/spec.hpp"
+#include "dem/io/text_file.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -14,6 +17,28 @@
 namespace calidem::calib {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+/// What a failed run in `dir` measured before it failed (its failure record and level files).
+ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::json& failure,
+                                     std::size_t levels) {
+  ModelOutputs out;
+  out.sigma_u.assign(levels, std::nan(""));
+  out.bulk_density.assign(levels, std::nan(""));
+  const auto finished = std::min(levels, failure.value("levels_finished", std::size_t{0}));
+  for (std::size_t k = 0; k < finished; ++k) {
+    const auto level =
+        dem::io::read_json_file((fs::path(dir) / ("level_" + std::to_string(k) + ".json")).string());
+    out.sigma_u[k] = level.at("sigma_u_kPa").get<double>() * 1e3;
+    out.bulk_density[k] = level.at("bulk_density_kg_m3").get<double>();
+  }
+  const auto& k0 = failure.at("k0_from_loading");
+  if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
+  return out;
+}
+
+} // namespace
 
 LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
                            const std::string& where, RunProgress progress)
@@ -64,6 +89,14 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   // back a finished run.
   const std::lock_guard<std::mutex> in_folder(*folder_lock);
   const bool finished = lab::ept_finished(dir);
+  // A run that failed before fails the same way: answered from its record, holding no core.
+  if (!finished)
+    if (const auto failure = lab::ept_failure(dir))
+      throw EvaluationFailed(dir +
+                                 ": an earlier run of this configuration failed (failed.json; delete it to "
+                                 "run again): " +
+                                 failure->value("error", std::string("?")),
+                             measured_before_failure(dir, *failure, in.sigma_1.size()));
   // A run cut off earlier left a checkpoint in checkpoints/: it takes a core before new runs.
   const fs::path checkpoints = fs::path(dir) / "checkpoints";
   const bool resumed = !finished && fs::is_directory(checkpoints) && !fs::is_empty(checkpoints);
@@ -104,7 +137,15 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
       omp_set_num_threads(threads);
     }
   } const back{in.core, own_threads};
-  const nlohmann::json summary = lab::run_ept(spec, options);
+  const nlohmann::json summary = [&] {
+    try {
+      return lab::run_ept(spec, options);
+    } catch (const std::exception& e) {
+      if (const auto failure = lab::ept_failure(dir))
+        throw EvaluationFailed(e.what(), measured_before_failure(dir, *failure, in.sigma_1.size()));
+      throw;
+    }
+  }();
   ModelOutputs out;
   for (const auto& level : summary.at("levels")) {
     out.sigma_u.push_back(level.at("sigma_u_kPa").get<double>() * 1e3);

@@ -7,7 +7,9 @@
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace calidem::calib {
@@ -33,11 +35,20 @@ struct ModelOutputs {
   std::optional<double> k0;         // 1, at k0_stress, if the model gives it
 };
 
+/// A run that failed, with what it had measured before (NaN where it got no value, no K0 if it
+/// did not reach the K0 stress): a calibration penalises it; a sensitivity study uses what it has.
+struct EvaluationFailed : std::runtime_error {
+  EvaluationFailed(const std::string& what, ModelOutputs measured)
+      : std::runtime_error(what), partial(std::move(measured)) {}
+  ModelOutputs partial;
+};
+
 class Model {
 public:
   virtual ~Model() = default;
   /// Evaluates at `input` with packing seed `seed`. The same input and seed give the same
-  /// outputs (common random numbers). Failure is an exception; the caller records it.
+  /// outputs (common random numbers). Failure is an exception (EvaluationFailed when the model
+  /// has partial outputs); the caller records it.
   virtual ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const = 0;
   virtual std::string name() const = 0;
   /// Whether evaluate() acquires input.core itself, only once it must compute: a model that can

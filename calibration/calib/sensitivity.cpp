@@ -110,24 +110,29 @@ MorrisResult morris(const BatchFunction& f, std::size_t k, const MorrisSettings&
       const std::vector<double>& y2 = ys[first + step + 1];
       if (y2.size() != y.size()) throw std::runtime_error("morris: the number of outputs changed");
       for (std::size_t o = 0; o < y.size(); ++o)
-        effects[o][orders[t][step]].push_back((y2[o] - y[o]) / delta);
+        if (std::isfinite(y[o]) && std::isfinite(y2[o]))
+          effects[o][orders[t][step]].push_back((y2[o] - y[o]) / delta);
     }
   }
   for (const auto& per_output : effects) {
     std::vector<double> mu, mu_star, sigma;
+    std::vector<int> used;
     for (const auto& e : per_output) {
       const double n = double(e.size());
       double m = 0, ma = 0;
       for (const double v : e) m += v / n, ma += std::abs(v) / n;
       double ss = 0;
       for (const double v : e) ss += (v - m) * (v - m);
-      mu.push_back(m);
-      mu_star.push_back(ma);
-      sigma.push_back(e.size() > 1 ? std::sqrt(ss / (n - 1)) : 0);
+      const double none = std::nan("");
+      mu.push_back(e.empty() ? none : m);
+      mu_star.push_back(e.empty() ? none : ma);
+      sigma.push_back(e.empty() ? none : e.size() > 1 ? std::sqrt(ss / (n - 1)) : 0);
+      used.push_back(static_cast<int>(e.size()));
     }
     res.mu.push_back(mu);
     res.mu_star.push_back(mu_star);
     res.sigma.push_back(sigma);
+    res.effects_used.push_back(used);
   }
   return res;
 }
@@ -150,15 +155,19 @@ LhsResult latin_hypercube(const BatchFunction& f, std::size_t k, const LhsSettin
     throw std::runtime_error("latin_hypercube: the model returned the wrong number of results");
   const std::size_t m = r.y.front().size();
   for (std::size_t o = 0; o < m; ++o) {
+    std::vector<std::size_t> finite;
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::isfinite(r.y[i].at(o))) finite.push_back(i);
     std::vector<double> yo;
-    for (const auto& y : r.y) yo.push_back(y.at(o));
+    for (const std::size_t i : finite) yo.push_back(r.y[i][o]);
     std::vector<double> c;
     for (std::size_t j = 0; j < k; ++j) {
       std::vector<double> xj;
-      for (const auto& x : r.x) xj.push_back(x[j]);
-      c.push_back(spearman(xj, yo));
+      for (const std::size_t i : finite) xj.push_back(r.x[i][j]);
+      c.push_back(finite.size() >= 3 ? spearman(xj, yo) : std::nan(""));
     }
     r.spearman.push_back(c);
+    r.samples_used.push_back(static_cast<int>(finite.size()));
   }
   return r;
 }

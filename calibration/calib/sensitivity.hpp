@@ -8,6 +8,9 @@
 // - Latin hypercube sampling with Spearman rank correlations between each parameter and output
 //   (monotone association, robust to the scaling of either).
 // The generator is local and seeded (std::mt19937_64): the same seed gives the same design.
+// A non-finite output (a failed model run) is left out of what needs it: the elementary effects
+// that end at it, the output's rank correlations; mu, mu*, sigma or rho is NaN when none is left
+// (or, for rho, fewer than 3 samples).
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -30,6 +33,7 @@ struct MorrisSettings {
 struct MorrisResult {
   // [output][parameter]
   std::vector<std::vector<double>> mu, mu_star, sigma;
+  std::vector<std::vector<int>> effects_used; // elementary effects with both ends finite
   int evaluations = 0;
 };
 
@@ -45,6 +49,7 @@ struct LhsResult {
   std::vector<std::vector<double>> x;        // [sample][parameter], unit box
   std::vector<std::vector<double>> y;        // [sample][output]
   std::vector<std::vector<double>> spearman; // [output][parameter]
+  std::vector<int> samples_used;             // [output]: samples where it is finite
 };
 
 LhsResult latin_hypercube(const BatchFunction& f, std::size_t parameters, const LhsSettings& s);

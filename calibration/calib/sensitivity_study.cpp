@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <set>
 
 namespace calidem::calib {
@@ -127,6 +128,9 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   if (s.bulk_density)
     for (const double s1 : s.sigma_1) names.push_back("bulk_density_kg_m3" + label(s1));
   if (s.k0) names.push_back("k0" + label(s.k0_stress));
+  // Failed design points, with the outputs they lack; the statistics leave those out.
+  json failures = json::array();
+  std::mutex failures_mutex;
   const auto f = [&](const std::vector<double>& u, std::size_t index) {
     ContactParameters c = s.fixed;
     for (int pass = 0; pass < 2; ++pass)
@@ -137,7 +141,14 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
                                          [](const FreeParameter& p) { return p.name == "lambda_p"; });
     if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
     const ModelInput in{c, s.sigma_1, s.k0_stress, s.name + "_" + std::to_string(index)};
-    const ModelOutputs out = model.evaluate(in, s.seed);
+    ModelOutputs out;
+    std::string failure;
+    try {
+      out = model.evaluate(in, s.seed);
+    } catch (const EvaluationFailed& e) {
+      out = e.partial;
+      failure = e.what();
+    }
     std::vector<double> y;
     if (s.sigma_u)
       for (const double v : out.sigma_u) y.push_back(v / 1e3);
@@ -146,6 +157,17 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
     if (s.k0) y.push_back(out.k0.value_or(std::nan("")));
     if (y.size() != names.size())
       throw std::runtime_error("sensitivity: the model returned the wrong number of outputs");
+    if (!failure.empty()) {
+      json missing = json::array();
+      for (std::size_t o = 0; o < y.size(); ++o)
+        if (!std::isfinite(y[o])) missing.push_back(names[o]);
+      const std::lock_guard<std::mutex> lock(failures_mutex);
+      failures.push_back(
+          {{"point", index}, {"label", in.label}, {"error", failure}, {"outputs_missing", missing}});
+      if (progress)
+        std::printf("  %s: failed, %zu of %zu outputs missing: %s\n", in.label.c_str(), missing.size(),
+                    y.size(), failure.c_str());
+    }
     return y;
   };
   cores = available_cores(cores);
@@ -170,24 +192,29 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   for (const auto& p : s.parameters)
     params.push_back(
         {{"name", p.name}, {"lower", p.lower}, {"upper", p.upper}, {"scale", p.log ? "log" : "linear"}});
-  json report = {
-      {"format", "calidem-sensitivity-report"},
-      {"format_version", 1},
-      {"study", s.name},
-      {"study_file", {{"path", s.file}, {"sha256", sha256_file(s.file)}}},
-      {"model", model.name()},
-      {"provenance", lab::provenance()},
-      {"parameters", params},
-      {"outputs", names},
-      {"note", "effects are per whole bound range (unit box of the scaled parameters), in output units"}};
+  json report = {{"format", "calidem-sensitivity-report"},
+                 {"format_version", 1},
+                 {"study", s.name},
+                 {"study_file", {{"path", s.file}, {"sha256", sha256_file(s.file)}}},
+                 {"model", model.name()},
+                 {"provenance", lab::provenance()},
+                 {"parameters", params},
+                 {"outputs", names},
+                 {"note",
+                  "effects are per whole bound range (unit box of the scaled parameters), in output units; "
+                  "an output a failed design point lacks (see failures) is left out of the effects and "
+                  "correlations that need it (Morris: effects counts the elementary effects used; LHS: "
+                  "samples_used)"}};
   if (s.morris) {
     const MorrisResult m = morris(batch, s.parameters.size(), *s.morris);
     json per = json::object();
     for (std::size_t o = 0; o < names.size(); ++o) {
       json e = json::object();
       for (std::size_t p = 0; p < s.parameters.size(); ++p)
-        e[s.parameters[p].name] = {
-            {"mu", m.mu[o][p]}, {"mu_star", m.mu_star[o][p]}, {"sigma", m.sigma[o][p]}};
+        e[s.parameters[p].name] = {{"mu", m.mu[o][p]},
+                                   {"mu_star", m.mu_star[o][p]},
+                                   {"sigma", m.sigma[o][p]},
+                                   {"effects", m.effects_used[o][p]}};
       per[names[o]] = e;
     }
     report["morris"] = {{"trajectories", s.morris->trajectories},
@@ -198,18 +225,21 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   }
   if (s.lhs) {
     const LhsResult l = latin_hypercube(batch, s.parameters.size(), *s.lhs);
-    json per = json::object();
+    json per = json::object(), used = json::object();
     for (std::size_t o = 0; o < names.size(); ++o) {
       json e = json::object();
       for (std::size_t p = 0; p < s.parameters.size(); ++p) e[s.parameters[p].name] = l.spearman[o][p];
       per[names[o]] = e;
+      used[names[o]] = l.samples_used[o];
     }
-    report["lhs"] = {{"samples", s.lhs->samples},
-                     {"seed", s.lhs->seed},
-                     {"spearman", per},
-                     {"x_unit_box", l.x},
-                     {"y", l.y}};
+    report["lhs"] = {{"samples", s.lhs->samples}, {"seed", s.lhs->seed}, {"spearman", per},
+                     {"samples_used", used},      {"x_unit_box", l.x},   {"y", l.y}};
   }
+  // In point order, whatever order the workers finished them in.
+  std::sort(failures.begin(), failures.end(), [](const json& a, const json& b) {
+    return a.at("point").get<std::size_t>() < b.at("point").get<std::size_t>();
+  });
+  report["failures"] = failures;
   report["concurrency"] = {{"points_at_once", used.workers}, {"dem_threads_each", used.dem_threads}};
   return report;
 }

@@ -51,7 +51,7 @@ double seconds_since_written(const fs::path& dir) {
 }
 
 json runs_status(const fs::path& evaluations) {
-  json unfinished = json::array();
+  json unfinished = json::array(), failed = json::array();
   long finished = 0;
   double finished_wall = 0; // s, the finished runs' own compute time (summary cost; no waiting)
   if (fs::is_directory(evaluations))
@@ -73,6 +73,11 @@ json runs_status(const fs::path& evaluations) {
         if (spec.contains("sigma_1_kPa")) run["levels"] = spec["sigma_1_kPa"].size();
       }
       run["levels_done"] = lab::ept_levels_written(dir.string());
+      if (const auto failure = lab::ept_failure(dir.string())) { // final: it is not rerun
+        run["error"] = failure->value("error", std::string());
+        failed.push_back(run);
+        continue;
+      }
       std::string checkpoint;
       std::error_code ec;
       for (const auto& c : fs::directory_iterator(dir / "checkpoints", ec))
@@ -82,12 +87,14 @@ json runs_status(const fs::path& evaluations) {
       run["seconds_since_written"] = seconds_since_written(dir);
       unfinished.push_back(run);
     }
-  std::sort(unfinished.begin(), unfinished.end(),
-            [](const json& a, const json& b) { return a["folder"] < b["folder"]; });
+  const auto by_folder = [](const json& a, const json& b) { return a["folder"] < b["folder"]; };
+  std::sort(unfinished.begin(), unfinished.end(), by_folder);
+  std::sort(failed.begin(), failed.end(), by_folder);
   return {
       {"folder", evaluations.string()},
       {"finished", finished},
       {"mean_wall_s_finished", finished > 0 ? json(finished_wall / static_cast<double>(finished)) : json()},
+      {"failed", failed},
       {"unfinished", unfinished}};
 }
 
@@ -97,14 +104,20 @@ std::string format_runs(const json& st) {
   char b[512];
   if (st.contains("runs")) {
     const json& runs = st["runs"];
-    std::snprintf(b, sizeof b, "EPT runs in %s: %ld finished, %zu unfinished\n",
+    std::snprintf(b, sizeof b, "EPT runs in %s: %ld finished, %zu failed, %zu unfinished\n",
                   runs["folder"].get<std::string>().c_str(), runs["finished"].get<long>(),
-                  runs["unfinished"].size());
+                  runs["failed"].size(), runs["unfinished"].size());
     out += b;
     if (!runs["mean_wall_s_finished"].is_null()) {
       std::snprintf(b, sizeof b, "  a finished run computed for %.1f min of wall time on average\n",
                     runs["mean_wall_s_finished"].get<double>() / 60);
       out += b;
+    }
+    for (const auto& r : runs["failed"]) {
+      const std::string levels = r.contains("levels") ? std::to_string(r["levels"].get<long>()) : "?";
+      out += "  " + r["folder"].get<std::string>() + " " + r.value("name", std::string()) +
+             ": failed after " + std::to_string(r["levels_done"].get<long>()) + " of " + levels +
+             " levels: " + r["error"].get<std::string>() + "\n";
     }
     for (const auto& r : runs["unfinished"]) {
       const std::string levels = r.contains("levels") ? std::to_string(r["levels"].get<long>()) : "?";

@@ -146,6 +146,28 @@ std::string label_of(const TestSpec& spec, const std::string& test) {
   return test + "[" + spec.name + "]";
 }
 
+std::string failure_path(const std::string& dir) {
+  return (fs::path(dir) / "failed.json").string();
+}
+
+/// K on the loading path at the K0 test's vertical stress (the same confined compression),
+/// interpolated; null if the path has not reached it.
+nlohmann::json k0_on_loading(const Curve& loading, double k0_stress) {
+  for (std::size_t i = 1; i < loading.size(); ++i) {
+    const auto& a = loading[i - 1];
+    const auto& b = loading[i];
+    const double va = 0.5 * (a.top + a.bottom), vb = 0.5 * (b.top + b.bottom);
+    if (va < k0_stress && vb >= k0_stress) {
+      const double w = (k0_stress - va) / (vb - va);
+      return {
+          {"vertical_stress_kPa", k0_stress / 1e3},
+          {"K", (1 - w) * a.lateral / va + w * b.lateral / vb},
+          {"note", "K = lateral / mean vertical stress on the loading path, interpolated at the K0 stress"}};
+    }
+  }
+  return nullptr;
+}
+
 } // namespace
 
 bool ept_finished(const std::string& dir) {
@@ -158,6 +180,11 @@ int ept_levels_written(const std::string& dir) {
   return k;
 }
 
+std::optional<nlohmann::json> ept_failure(const std::string& dir) {
+  if (!fs::exists(failure_path(dir))) return std::nullopt;
+  return dem::io::read_json_file(failure_path(dir));
+}
+
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   if (spec.sigma_1.empty())
     throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");
@@ -167,6 +194,9 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   // A finished run (of this configuration: prepare checked) is read back. Its summary holds
   // every result, and a folder carried to another checkout keeps no checkpoint to rebuild it.
   if (ept_finished(dir)) return dem::io::read_json_file(output::summary_path(dir));
+  if (const auto failed = ept_failure(dir))
+    throw RecordedFailure(dir + ": an earlier run of this configuration failed (" + failure_path(dir) +
+                          "; delete it to run again): " + failed->value("error", std::string("?")));
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);
@@ -207,52 +237,70 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   // it is reached, and only the latest checkpoint is kept: all a resumed run needs (earlier
   // levels are finished), and small enough to carry an unfinished run elsewhere.
   PathState path;
-  int have = -2;
-  for (int k = n - 1; k >= -1 && have == -2; --k)
-    if (fs::exists(checkpoint_path(dir, k))) have = k;
-  const bool finished = have == n - 1 && fs::exists(level_path(dir, n - 1));
-  if (!finished) {
-    std::optional<Cell> cell;
-    if (have > -2) {
-      auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
-      path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
-      cell.emplace(run, std::move(r.world));
-      runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
-      if (have >= 0 && !fs::exists(level_path(dir, have))) run_branch(have, *cell, path);
+  // A failure while stepping is recorded with what was finished before it (levels, and K if
+  // the path passed the K0 stress), so that a study can use those and does not rerun it.
+  const auto record_failure = [&](const std::exception& e) {
+    output::write_json(failure_path(dir), {{"format", "calidem-ept-failure"},
+                                           {"format_version", 1},
+                                           {"error", e.what()},
+                                           {"levels_finished", ept_levels_written(dir)},
+                                           {"k0_from_loading", k0_on_loading(path.loading, run.k0_stress)},
+                                           {"provenance", provenance()}});
+  };
+  try {
+    int have = -2;
+    for (int k = n - 1; k >= -1 && have == -2; --k)
+      if (fs::exists(checkpoint_path(dir, k))) have = k;
+    const bool finished = have == n - 1 && fs::exists(level_path(dir, n - 1));
+    if (!finished) {
+      std::optional<Cell> cell;
+      if (have > -2) {
+        auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
+        path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+        cell.emplace(run, std::move(r.world));
+        runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
+        if (have >= 0 && !fs::exists(level_path(dir, have))) run_branch(have, *cell, path);
+      } else {
+        cell.emplace(run);
+        auto record = output::open_record(options, "fill.h5", run);
+        runner.set_record(record.get());
+        for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
+        path.initial_height = cell->height();
+        if (record) record->close();
+        runner.set_record(nullptr);
+        dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, -1),
+                                 nlohmann::json{{"path", path.to_json()}}.dump());
+      }
+      for (int k = path.reached + 1; k < n; ++k) {
+        auto record = output::open_record(options, "loading_" + std::to_string(k) + ".h5", run);
+        runner.set_record(record.get());
+        ConfinedState reached{};
+        const auto log = confined_load(*cell, run, runner, run.sigma_1[static_cast<std::size_t>(k)],
+                                       path.loading, reached, "consolidation " + std::to_string(k));
+        if (record) record->close();
+        runner.set_record(nullptr);
+        path.stages.push_back(log.to_json());
+        auto level = reached.to_json();
+        level["confined_strain"] = (path.initial_height - reached.height) / path.initial_height;
+        level["aspect_ratio"] = reached.height / run.cell.diameter;
+        level["time_s"] = cell->world().time();
+        path.levels.push_back(level);
+        path.reached = k;
+        dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, k),
+                                 nlohmann::json{{"path", path.to_json()}}.dump());
+        fs::remove(checkpoint_path(dir, k - 1));
+        run_branch(k, *cell, path);
+      }
     } else {
-      cell.emplace(run);
-      auto record = output::open_record(options, "fill.h5", run);
-      runner.set_record(record.get());
-      for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
-      path.initial_height = cell->height();
-      if (record) record->close();
-      runner.set_record(nullptr);
-      dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, -1),
-                               nlohmann::json{{"path", path.to_json()}}.dump());
+      auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
+      path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
     }
-    for (int k = path.reached + 1; k < n; ++k) {
-      auto record = output::open_record(options, "loading_" + std::to_string(k) + ".h5", run);
-      runner.set_record(record.get());
-      ConfinedState reached{};
-      const auto log = confined_load(*cell, run, runner, run.sigma_1[static_cast<std::size_t>(k)],
-                                     path.loading, reached, "consolidation " + std::to_string(k));
-      if (record) record->close();
-      runner.set_record(nullptr);
-      path.stages.push_back(log.to_json());
-      auto level = reached.to_json();
-      level["confined_strain"] = (path.initial_height - reached.height) / path.initial_height;
-      level["aspect_ratio"] = reached.height / run.cell.diameter;
-      level["time_s"] = cell->world().time();
-      path.levels.push_back(level);
-      path.reached = k;
-      dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, k),
-                               nlohmann::json{{"path", path.to_json()}}.dump());
-      fs::remove(checkpoint_path(dir, k - 1));
-      run_branch(k, *cell, path);
-    }
-  } else {
-    auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
-    path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+  } catch (const StageFailed& e) {
+    record_failure(e);
+    throw;
+  } catch (const dem::InputError& e) {
+    record_failure(e);
+    throw;
   }
   nlohmann::json levels = nlohmann::json::array();
   for (int k = 0; k < n; ++k) levels.push_back(dem::io::read_json_file(level_path(dir, k)));
@@ -276,21 +324,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   note_commit(dem::io::read_json_file((fs::path(dir) / "config.json").string())
                   .value("started", nlohmann::json::object()));
   for (const auto& l : levels) note_commit(l.value("provenance", nlohmann::json::object()));
-  // K on the loading path at the K0 test's vertical stress: the same confined compression.
-  nlohmann::json k0 = nullptr;
-  for (std::size_t i = 1; i < path.loading.size(); ++i) {
-    const auto& a = path.loading[i - 1];
-    const auto& b = path.loading[i];
-    const double va = 0.5 * (a.top + a.bottom), vb = 0.5 * (b.top + b.bottom);
-    if (va < run.k0_stress && vb >= run.k0_stress) {
-      const double w = (run.k0_stress - va) / (vb - va);
-      k0 = {
-          {"vertical_stress_kPa", run.k0_stress / 1e3},
-          {"K", (1 - w) * a.lateral / va + w * b.lateral / vb},
-          {"note", "K = lateral / mean vertical stress on the loading path, interpolated at the K0 stress"}};
-      break;
-    }
-  }
+  const nlohmann::json k0 = k0_on_loading(path.loading, run.k0_stress);
   nlohmann::json summary = {
       {"test", "ept"},
       {"provenance", provenance()},

@@ -11,6 +11,8 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,9 +44,22 @@ bool ept_finished(const std::string& dir);
 /// How many levels of the test in `dir` are finished (level_0.json, level_1.json, ... in turn).
 int ept_levels_written(const std::string& dir);
 
+/// The record of a run in `dir` that failed (its failed.json: the error, the levels finished
+/// before it, K on the loading path if it got past the K0 stress), if there is one. A stage
+/// failure or an input error found while stepping (a time step above the safe limit) follows
+/// from the configuration, so run_ept records it and does not rerun it; delete the file to try
+/// again.
+std::optional<nlohmann::json> ept_failure(const std::string& dir);
+
+/// What run_ept throws for a folder whose run failed before (see ept_failure).
+struct RecordedFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 /// Runs or resumes the flow-function test of `spec` (unscaled: its fidelity is applied here)
 /// and returns the summary, also written to output_dir/summary.json. Throws InputError if the
-/// folder holds a run of another spec, std::runtime_error (naming the stage) if a stage fails.
+/// folder holds a run of another spec or the spec cannot be run, StageFailed if a stage fails
+/// (both of the latter recorded in failed.json first), RecordedFailure if an earlier run failed.
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options);
 
 struct LinearFit {

@@ -94,9 +94,8 @@ std::vector<StageLog> fill_and_rest(Cell& cell, const TestSpec& spec, StageRunne
       runner.rebalance();
       const double e = c.specific_kinetic_energy();
       if (!(e < spec.protocol.max_specific_energy))
-        throw std::runtime_error("stage 'fill' failed: the kinetic energy exploded (" +
-                                 dem::format_number(e) +
-                                 " J/kg): time step too large or bodies placed inside each other");
+        throw StageFailed("stage 'fill' failed: the kinetic energy exploded (" + dem::format_number(e) +
+                          " J/kg): time step too large or bodies placed inside each other");
     });
     logs.push_back({"fill", start, cell.world().time(), cell.world().step_count() - s0,
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),

@@ -1,6 +1,9 @@
 #include "calibration/lab/stage.hpp"
 
+#include "dem/io/hdf5_file.hpp"
+
 #include <cstdio>
+#include <new>
 #include <sstream>
 #include <stdexcept>
 
@@ -41,7 +44,7 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
     std::ostringstream s;
     s << "stage '" << stage << "' failed at t = " << w.time() << " s (" << log.steps
       << " steps into the stage): " << what;
-    return std::runtime_error(s.str());
+    return StageFailed(s.str());
   };
   try {
     while (true) {
@@ -86,10 +89,14 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
     }
   } catch (const dem::InputError&) {
     throw;
+  } catch (const dem::io::Hdf5Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const StageFailed&) {
+    throw;
   } catch (const std::exception& e) {
-    const std::string what = e.what();
-    if (what.rfind("stage '", 0) == 0) throw;
-    throw fail(what);
+    throw fail(e.what());
   }
   log.end_time = w.time();
   if (record_) record_->snapshot(w);

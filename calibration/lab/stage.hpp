@@ -8,11 +8,19 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 namespace calidem::lab {
+
+/// A stage that could not reach its end (time limit, exploding kinetic energy, a contact deeper
+/// than the kernel allows). It follows from the configuration, so a rerun fails the same way;
+/// I/O and memory errors are not stage failures.
+struct StageFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct StageLog {
   std::string name;

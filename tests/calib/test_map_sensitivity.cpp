@@ -77,6 +77,54 @@ TEST_CASE("morris: y = a x1 + b x2^2 + 0 x3 gives mu_star(x1) = a with sigma 0 a
   CHECK(m2.mu_star == m.mu_star);
 }
 
+TEST_CASE("morris: outputs a failed point lacks (NaN) are left out of the effects that end at them") {
+  // y0 = 3 x1 - 2 x2, missing wherever x1 is at its top level; y1 = x3, never missing; y2 always
+  // missing.
+  std::vector<std::vector<double>> seen;
+  const VectorFunction f = [&](const std::vector<double>& x) {
+    seen.push_back(x);
+    const double none = std::nan("");
+    return std::vector<double>{x[0] > 0.99 ? none : 3 * x[0] - 2 * x[1], x[2], none};
+  };
+  const auto m = morris(f, 3, {12, 4, 5});
+  REQUIRE(seen.size() == 12 * 4);
+  // Count, from the design itself, the steps whose two ends both have x1 below its top level.
+  std::vector<int> complete(3, 0);
+  for (std::size_t t = 0; t < 12; ++t)
+    for (std::size_t step = 0; step < 3; ++step) {
+      const auto& a = seen[t * 4 + step];
+      const auto& b = seen[t * 4 + step + 1];
+      std::size_t moved = 0;
+      while (a[moved] == b[moved]) ++moved;
+      if (a[0] < 0.99 && b[0] < 0.99) ++complete[moved];
+    }
+  for (std::size_t p = 0; p < 3; ++p) {
+    CHECK(m.effects_used[0][p] == complete[p]);
+    CHECK(m.effects_used[1][p] == 12);
+    CHECK(m.effects_used[2][p] == 0);
+    CHECK(std::isnan(m.mu_star[2][p]));
+  }
+  REQUIRE(complete[0] > 0);
+  REQUIRE(complete[0] < 12); // the design reaches x1's top level in some trajectories
+  CHECK(m.mu_star[0][0] == doctest::Approx(3));
+  CHECK(m.mu[0][1] == doctest::Approx(-2));
+  CHECK(m.mu_star[0][2] == 0);
+  CHECK(m.mu_star[1][2] == doctest::Approx(1));
+}
+
+TEST_CASE("lhs: a sample with a missing output is left out of that output's correlations only") {
+  const VectorFunction f = [](const std::vector<double>& x) {
+    return std::vector<double>{x[0] > 0.5 ? std::nan("") : -x[1], x[0], x[2] > 0.1 ? std::nan("") : x[2]};
+  };
+  const auto r = latin_hypercube(f, 3, {20, 9});
+  CHECK(r.samples_used[0] == 10); // one sample per stratum: 10 of the 20 strata of x1 are below 0.5
+  CHECK(r.samples_used[1] == 20);
+  CHECK(r.samples_used[2] == 2);
+  CHECK(r.spearman[0][1] == doctest::Approx(-1));
+  CHECK(r.spearman[1][0] == doctest::Approx(1));
+  CHECK(std::isnan(r.spearman[2][2])); // fewer than 3 samples: no correlation
+}
+
 TEST_CASE("lhs: stratified samples and Spearman correlations of a monotone function") {
   const VectorFunction f = [](const std::vector<double>& x) {
     return std::vector<double>{std::exp(3 * x[0]), -x[1] * x[1] * x[1], 0.0 * x[2] + 1};
@@ -118,4 +166,58 @@ TEST_CASE("a sensitivity study evaluates its design points at once with the same
   CHECK(two["morris"] == one["morris"]);
   CHECK(two["lhs"] == one["lhs"]);
   CHECK(one["morris"]["evaluations"] == 4 * (3 + 1));
+}
+
+namespace {
+// The stand-in, failing where sliding friction is above 0.9: the second stress's outputs missing,
+// as a lab run that failed in its second level.
+class FailingModel : public Model {
+public:
+  ModelOutputs evaluate(const ModelInput& in, std::uint64_t seed) const override {
+    ModelOutputs out = standin_.evaluate(in, seed);
+    if (in.contact.sliding_friction <= 0.9) return out;
+    out.sigma_u.back() = out.bulk_density.back() = std::nan("");
+    out.k0.reset();
+    throw EvaluationFailed("stage 'consolidation 1' failed: too frictional", out);
+  }
+  std::string name() const override { return "failing stand-in"; }
+
+private:
+  StandinModel standin_;
+};
+} // namespace
+
+TEST_CASE("a sensitivity study keeps going past failed design points and reports them") {
+  calidem::test::TempDir dir;
+  const nlohmann::json j = nlohmann::json::parse(R"({
+    "name": "sens", "model": "standin", "seed": 1, "sigma_1_kPa": [20, 60], "k0_stress_kPa": 10,
+    "outputs": ["sigma_u", "k0"],
+    "parameters": [
+      {"name": "surface_energy", "unit": "J/m^2", "lower": 4, "upper": 30},
+      {"name": "sliding_friction", "unit": "1", "lower": 0.2, "upper": 1.0}
+    ],
+    "morris": {"trajectories": 6, "levels": 4, "seed": 3}, "lhs": {"samples": 10, "seed": 4}
+  })");
+  const SensitivityStudy s = parse_sensitivity_study(j, dir.write("sens.json", j.dump()));
+  const FailingModel model;
+  const auto one = run_sensitivity(s, model, 1, false);
+  const auto two = run_sensitivity(s, model, 2, false);
+  CHECK(two["failures"] == one["failures"]); // in point order, whichever worker finished first
+  CHECK(two["morris"] == one["morris"]);
+  const auto& failures = one["failures"];
+  REQUIRE(failures.size() > 0);
+  std::size_t previous = 0;
+  for (const auto& fl : failures) {
+    CHECK(fl["point"].get<std::size_t>() >= previous);
+    previous = fl["point"].get<std::size_t>();
+    CHECK(fl["error"].get<std::string>().find("too frictional") != std::string::npos);
+    CHECK(fl["outputs_missing"] == nlohmann::json::array({"sigma_u_kPa@60kPa", "k0@10kPa"}));
+  }
+  // The first stress's output has every sample and effect; the second's lacks the failed ones.
+  const auto& lhs = one["lhs"]["samples_used"];
+  CHECK(lhs["sigma_u_kPa@20kPa"] == 10);
+  CHECK(lhs["sigma_u_kPa@60kPa"].get<int>() < 10);
+  const auto& e = one["morris"]["effects"];
+  CHECK(e["sigma_u_kPa@20kPa"]["surface_energy"]["effects"] == 6);
+  CHECK(e["sigma_u_kPa@60kPa"]["sliding_friction"]["effects"].get<int>() < 6);
 }

@@ -72,7 +72,7 @@ TEST_CASE("status: counts by stage part-way, the file untouched, and the best po
   CHECK(q["best"]["misfit"].get<double>() == done.report["misfit"].get<double>());
 }
 
-TEST_CASE("status: a lab study's unfinished EPT runs with their levels and latest checkpoint") {
+TEST_CASE("status: a lab study's unfinished and failed EPT runs with their levels and latest checkpoint") {
   namespace fs = std::filesystem;
   test::TempDir dir;
   calib::Study study = calib::load_study(
@@ -85,6 +85,12 @@ TEST_CASE("status: a lab study's unfinished EPT runs with their levels and lates
   dir.write("runs/evaluations/eval_b/checkpoints/sigma_1_0.h5", "");
   fs::create_directories(dir.path("runs/evaluations/eval_a"));
   dir.write("runs/evaluations/eval_a/summary.json", R"({"cost": {"steps": 1000, "wall_s": 120}})");
+  fs::create_directories(dir.path("runs/evaluations/eval_c/checkpoints"));
+  dir.write("runs/evaluations/eval_c/config.json",
+            R"({"spec": {"name": "joint_e5_mc_2", "sigma_1_kPa": [20, 40]}})");
+  dir.write("runs/evaluations/eval_c/level_0.json", "{}");
+  dir.write("runs/evaluations/eval_c/failed.json",
+            R"({"error": "stage 'consolidation 1' failed", "levels_finished": 1})");
   const auto st = calib::calibration_status(study, dir.path("runs"));
   REQUIRE(st.contains("runs"));
   CHECK(st["runs"]["finished"] == 1);
@@ -98,6 +104,13 @@ TEST_CASE("status: a lab study's unfinished EPT runs with their levels and lates
   CHECK(r["checkpoint"] == "sigma_1_0.h5");
   CHECK(calib::format_status(st).find("eval_b joint_e4_mc_2: 1 of 3 levels, checkpoint sigma_1_0.h5") !=
         std::string::npos);
+  // A failed run is final (not rerun): listed apart from the unfinished ones.
+  REQUIRE(st["runs"]["failed"].size() == 1);
+  CHECK(st["runs"]["failed"][0]["folder"] == "eval_c");
+  CHECK(calib::format_status(st).find(
+            "eval_c joint_e5_mc_2: failed after 1 of 2 levels: stage 'consolidation 1' failed") !=
+        std::string::npos);
+  CHECK(calib::format_status(st).find("1 finished, 1 failed, 1 unfinished") != std::string::npos);
 }
 
 TEST_CASE("status: a reader holding the history open does not stop the calibration's next append") {

@@ -93,13 +93,22 @@ add_test(NAME cli:plot-sensitivity
                  -DFIGURES=sensitivity_morris,sensitivity_lhs
                  "-DEXPECT_TEXT=# Sensitivity plot_sensitivity: summary,## Morris (4 trajectories,Spearman rank correlation"
                  -P ${CLI_DIR}/check_plot.cmake)
+# The same with one failed design point: its missing outputs drawn and tabled as absent, the
+# effects left counted, the failure listed.
+add_test(NAME cli:plot-sensitivity-failures
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CLI_DIR}/data/plot_sensitivity_failed
+                 -DWORK=${PLOT_WORK}/sensitivity-failed -DREPORT=sensitivity.json
+                 -DFIGURES=sensitivity_morris,sensitivity_lhs
+                 "-DEXPECT_TEXT=## Failed design points (1),(3 of 4),— / —,a contact overlaps by 1.00055"
+                 -P ${CLI_DIR}/check_plot.cmake)
 # map.json and a prediction name the command and the commit that made them.
 add_test(NAME cli:map-predict-provenance
          COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CAL_DATA} -DWORK=${PLOT_WORK}/map-predict
                  -DGIT_HEADER=${CMAKE_BINARY_DIR}/calibration/generated/git_commit.hpp -DMC=2
                  -P ${CLI_DIR}/check_map_predict.cmake)
 set_tests_properties(cli:plot-calibration cli:plot-calibration-no-history cli:plot-calibration-missing-field
-                     cli:plot-map cli:plot-sensitivity cli:map-predict-provenance PROPERTIES LABELS cli)
+                     cli:plot-map cli:plot-sensitivity cli:plot-sensitivity-failures cli:map-predict-provenance
+                     PROPERTIES LABELS cli)
 
 # `calidem bench` with a thread list that repeats its last count: every entry must time the
 # poured bed (before 826e803 the bed was handed over at the first entry equal to the last count,

@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -44,6 +45,48 @@ TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 an
   // Overrides the calibration owns are refused when the model is made.
   CHECK_THROWS_AS(calib::LabTestModel("full", {{"particles", {{"count", 10.5}}}}, 1, tmp.path("x"), "s"),
                   dem::InputError);
+}
+
+TEST_CASE("lab test model: a run that fails is recorded, answered from its record, and keeps its levels") {
+  test::TempDir tmp;
+  const nlohmann::json overrides = {
+      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
+  const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
+  calib::ModelInput in;
+  in.contact.surface_energy = 8;
+  // 15 kPa is reached; 50 MPa over about 25 spheres of the 10 mm cell's cross-section needs
+  // about 80 N per contact, which Table 2's k1 gives only past an overlap of the radius.
+  in.sigma_1 = {15e3, 50e6};
+  in.k0_stress = 10e3;
+  std::string first_error;
+  calib::ModelOutputs first;
+  try {
+    (void)model.evaluate(in, 1);
+    FAIL("the run should fail");
+  } catch (const calib::EvaluationFailed& e) {
+    first_error = e.what();
+    first = e.partial;
+  }
+  CHECK(first_error.find("stage 'consolidation 1' failed") != std::string::npos);
+  REQUIRE(first.sigma_u.size() == 2);
+  CHECK(first.sigma_u[0] > 0);
+  CHECK(std::isnan(first.sigma_u[1]));
+  CHECK(first.bulk_density[0] > 0);
+  CHECK(std::isnan(first.bulk_density[1]));
+  REQUIRE(first.k0.has_value()); // the path passed the K0 stress before it failed
+  CHECK(*first.k0 > 0);
+  // The record: asked again, it answers at once with the same outputs and does not rerun.
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    (void)model.evaluate(in, 1);
+    FAIL("the recorded failure should be answered");
+  } catch (const calib::EvaluationFailed& e) {
+    CHECK(std::string(e.what()).find(first_error) != std::string::npos);
+    CHECK(std::string(e.what()).find("failed.json") != std::string::npos);
+    CHECK(e.partial.sigma_u[0] == first.sigma_u[0]);
+    CHECK(e.partial.k0 == first.k0);
+  }
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 2.0);
 }
 
 TEST_CASE("lab test model: only the search that computes a spec holds a core") {
