@@ -220,7 +220,7 @@ void World::guard_time_step(double relative_overlap) const {
   const TimeStepCheck c = check_time_step(relative_overlap);
   if (c.critical == 0 || settings_.time_step <= c.allowed) return;
   std::ostringstream s;
-  s.precision(3);
+  s.precision(4); // enough digits that a step just above the limit does not print as equal to it
   s << "time step " << settings_.time_step << " s is above the safe limit " << c.allowed
     << " s (= " << settings_.safe_fraction << " sqrt(m*/k) with m* = " << c.effective_mass
     << " kg, k = " << c.stiffness << " N/m at an overlap of " << c.overlap << " m, t = " << seconds(time_)

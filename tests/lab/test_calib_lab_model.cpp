@@ -22,10 +22,14 @@
 
 using namespace calidem;
 
+namespace {
+// The small cell of tests/lab/lab_fixtures.hpp as a calibration's test_spec overrides.
+const nlohmann::json overrides = {
+    {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
+} // namespace
+
 TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 and a repeat is read back") {
   test::TempDir tmp;
-  const nlohmann::json overrides = {
-      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
   const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
   calib::ModelInput in;
   in.contact.surface_energy = 8;
@@ -49,8 +53,6 @@ TEST_CASE("lab test model: a small EPT run gives sigma_u, bulk density and K0 an
 
 TEST_CASE("lab test model: a run that fails is recorded, answered from its record, and keeps its levels") {
   test::TempDir tmp;
-  const nlohmann::json overrides = {
-      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
   const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
   calib::ModelInput in;
   in.contact.surface_energy = 8;
@@ -91,8 +93,6 @@ TEST_CASE("lab test model: a run that fails is recorded, answered from its recor
 
 TEST_CASE("lab test model: only the search that computes a spec holds a core") {
   test::TempDir tmp;
-  const nlohmann::json overrides = {
-      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
   const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
   REQUIRE(model.takes_core_itself());
   calib::ModelInput in;
@@ -138,8 +138,6 @@ TEST_CASE("lab test model: only the search that computes a spec holds a core") {
 TEST_CASE(
     "lab test model: a lone evaluation borrows the idle core and gives it back when another is wanted") {
   test::TempDir tmp;
-  const nlohmann::json overrides = {
-      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
   // threads 0: the study leaves the thread count to calidem, so the run may borrow.
   const calib::LabTestModel lender("full", overrides, 0, tmp.path("evals"), "study.json.test_spec");
   const calib::LabTestModel fixed("full", overrides, 1, tmp.path("fixed"), "study.json.test_spec");
@@ -186,8 +184,6 @@ TEST_CASE(
 TEST_CASE("lab test model: a run cut off earlier computes before a new run that waited longer") {
   namespace fs = std::filesystem;
   test::TempDir tmp;
-  const nlohmann::json overrides = {
-      {"particles", {{"count", 150}}}, {"cell", {{"diameter", 0.010}}}, {"scaling", {{"speed_factor", 4}}}};
   const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
   calib::ModelInput cut_off, fresh;
   cut_off.contact.surface_energy = 8;
