@@ -1327,6 +1327,16 @@ def plot_sensitivity_morris(plt, sens, folder, written):
         ax.set_title(lab, fontsize=9.5)
         ax.set_xlabel(f"effect per bound range ({unit})")
         ax.set_xlim(0, None)
+        # Effects lost to failed design points: "n/r" at the panel's right edge, or a note if none is left.
+        r = sens["morris"]["trajectories"]
+        used = [e[p].get("effects") for p in names]
+        if all(n == 0 for n in used):
+            ax.text(0.5, 0.5, "no elementary effect left:\nthe design points failed", transform=ax.transAxes,
+                    ha="center", va="center", fontsize=8.5, color="#b22222")
+        for i, n in enumerate(used):
+            if n is not None and 0 < n < r:
+                ax.text(0.99, i, f"{n}/{r} effects", transform=ax.get_yaxis_transform(), ha="right",
+                        va="center", fontsize=7, color="#555555")
     for k in range(len(outs), nrow * ncol):
         axes[k // ncol, k % ncol].set_visible(False)
     axes[0, ncol - 1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
