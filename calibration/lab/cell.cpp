@@ -63,7 +63,14 @@ dem::World empty_cell(const TestSpec& spec, double area, double radius) {
 
 Cell::Cell(const TestSpec& spec)
     : Cell(spec, empty_cell(spec, dem::pi * 0.25 * spec.cell.diameter * spec.cell.diameter,
-                            0.5 * spec.cell.diameter)) {}
+                            0.5 * spec.cell.diameter)) {
+  // The protocol's time step is an upper bound. Stiff unloading (large k2) needs a smaller one
+  // at large overlaps; the step is chosen here, once, so that the kernel's check holds up to the
+  // largest overlap the cell allows, and a run never fails on it part-way. A checkpoint keeps
+  // the step (the other constructor), so a resumed run continues with the same one.
+  const dem::TimeStepCheck c = world_.check_time_step(max_overlap);
+  if (c.critical > 0 && world_.time_step() > c.allowed) world_.set_time_step(c.allowed);
+}
 
 double Cell::mass() const {
   double m = 0;

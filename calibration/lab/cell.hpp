@@ -13,7 +13,9 @@ namespace calidem::lab {
 
 class Cell {
 public:
-  /// An empty cell for `spec` (already scaled: see TestSpec::scaled()).
+  /// An empty cell for `spec` (already scaled: see TestSpec::scaled()). Its time step is the
+  /// protocol's, or less where the contacts' stiffness at an overlap of max_overlap radii needs
+  /// less (safe_fraction sqrt(m*/k)).
   explicit Cell(const TestSpec& spec);
   /// The cell restored from a checkpointed World (walls in the order this class adds them).
   Cell(const TestSpec& spec, dem::World world);

@@ -237,6 +237,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   // it is reached, and only the latest checkpoint is kept: all a resumed run needs (earlier
   // levels are finished), and small enough to carry an unfinished run elsewhere.
   PathState path;
+  double time_step = run.protocol.time_step; // s, the one the cell steps with (Cell's constructor)
   // A failure while stepping is recorded with what was finished before it (levels, and K if
   // the path passed the K0 stress), so that a study can use those and does not rerun it.
   const auto record_failure = [&](const std::exception& e) {
@@ -258,10 +259,17 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
         auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
         path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
         cell.emplace(run, std::move(r.world));
+        time_step = cell->world().time_step();
         runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
         if (have >= 0 && !fs::exists(level_path(dir, have))) run_branch(have, *cell, path);
       } else {
         cell.emplace(run);
+        time_step = cell->world().time_step();
+        if (time_step < run.protocol.time_step)
+          runner.report(*cell, "time step",
+                        dem::format_number(time_step) + " s instead of the protocol's " +
+                            dem::format_number(run.protocol.time_step) +
+                            " s: the unloading stiffness at an overlap of one radius needs it");
         auto record = output::open_record(options, "fill.h5", run);
         runner.set_record(record.get());
         for (const auto& s : fill_and_rest(*cell, run, runner)) path.stages.push_back(s.to_json());
@@ -294,6 +302,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     } else {
       auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
       path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+      time_step = r.world.time_step();
     }
   } catch (const StageFailed& e) {
     record_failure(e);
@@ -335,6 +344,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
       {"simulated", run.to_json()},
       {"units", "stresses kPa, lengths m, densities kg/m^3, times s; strain and K dimensionless"},
       {"particles", static_cast<long>(run.particles.count)},
+      {"time_step_s", time_step},
       {"flow_function",
        {{"sigma_1_kPa", s1},
         {"sigma_u_kPa", su},

@@ -227,4 +227,30 @@ TEST_CASE("a stage that cannot reach its target fails naming the stage and time"
     CHECK(what.find("did not reach its end") != std::string::npos);
     CHECK(what.find("t = ") != std::string::npos);
   }
+  // Recorded: the same run is answered from failed.json, without stepping again.
+  const auto failure = ept_failure(tmp.path("run"));
+  REQUIRE(failure.has_value());
+  CHECK(failure->at("levels_finished") == 0);
+  CHECK(failure->at("error").get<std::string>().find("stage 'consolidation 0'") == 0);
+  CHECK_THROWS_AS(run_ept(s, quiet(tmp.path("run"))), RecordedFailure);
+}
+
+TEST_CASE("cell: the protocol's time step unless stiff unloading needs a smaller one up to one radius") {
+  const TestSpec table2 = small_cell(8).scaled();
+  CHECK(Cell(table2).world().time_step() == table2.protocol.time_step);
+  // k2 25 and 100 times Table 2's: the normal stiffness n k2 delta^(n-1) at an overlap of one
+  // radius (far above the tangential one) sets the step, which halves as k2 quadruples.
+  TestSpec stiff = table2;
+  stiff.contact.k2 = 25 * table2.contact.k2;
+  const Cell a(stiff);
+  stiff.contact.k2 = 100 * table2.contact.k2;
+  const Cell b(stiff);
+  CHECK(a.world().time_step() < table2.protocol.time_step);
+  CHECK(b.world().time_step() == doctest::Approx(0.5 * a.world().time_step()).epsilon(1e-12));
+  const auto check = b.world().check_time_step(Cell::max_overlap);
+  CHECK(b.world().time_step() <= check.allowed);
+  // Analytic: safe_fraction sqrt(m*/k), m* half a particle's mass, k = 1.5 k2 sqrt(R).
+  const double m_star = 0.5 * b.world().templates().front().mass;
+  const double k = 1.5 * stiff.contact.k2 * std::sqrt(stiff.particles.radius);
+  CHECK(b.world().time_step() == doctest::Approx(Cell::safe_fraction * std::sqrt(m_star / k)).epsilon(1e-9));
 }
