@@ -3,7 +3,6 @@
 #include "calibration/calib/sha256.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/spec.hpp"
-#include "dem/io/text_file.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -28,8 +27,7 @@ ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::jso
   out.bulk_density.assign(levels, std::nan(""));
   const auto finished = std::min(levels, failure.value("levels_finished", std::size_t{0}));
   for (std::size_t k = 0; k < finished; ++k) {
-    const auto level =
-        dem::io::read_json_file((fs::path(dir) / ("level_" + std::to_string(k) + ".json")).string());
+    const auto level = lab::ept_level(dir, static_cast<int>(k));
     out.sigma_u[k] = level.at("sigma_u_kPa").get<double>() * 1e3;
     out.bulk_density[k] = level.at("bulk_density_kg_m3").get<double>();
   }
@@ -92,10 +90,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   // A run that failed before fails the same way: answered from its record, holding no core.
   if (!finished)
     if (const auto failure = lab::ept_failure(dir))
-      throw EvaluationFailed(dir +
-                                 ": an earlier run of this configuration failed (failed.json; delete it to "
-                                 "run again): " +
-                                 failure->value("error", std::string("?")),
+      throw EvaluationFailed(lab::recorded_failure(dir, *failure).what(),
                              measured_before_failure(dir, *failure, in.sigma_1.size()));
   // A run cut off earlier left a checkpoint in checkpoints/: it takes a core before new runs.
   const fs::path checkpoints = fs::path(dir) / "checkpoints";

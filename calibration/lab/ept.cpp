@@ -185,6 +185,15 @@ std::optional<nlohmann::json> ept_failure(const std::string& dir) {
   return dem::io::read_json_file(failure_path(dir));
 }
 
+RecordedFailure recorded_failure(const std::string& dir, const nlohmann::json& failure) {
+  return RecordedFailure(dir + ": an earlier run of this configuration failed (" + failure_path(dir) +
+                         "; delete it to run again): " + failure.value("error", std::string("?")));
+}
+
+nlohmann::json ept_level(const std::string& dir, int k) {
+  return dem::io::read_json_file(level_path(dir, k));
+}
+
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   if (spec.sigma_1.empty())
     throw dem::InputError("sigma_1_kPa", "the EPT needs at least one consolidation stress");
@@ -194,9 +203,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   // A finished run (of this configuration: prepare checked) is read back. Its summary holds
   // every result, and a folder carried to another checkout keeps no checkpoint to rebuild it.
   if (ept_finished(dir)) return dem::io::read_json_file(output::summary_path(dir));
-  if (const auto failed = ept_failure(dir))
-    throw RecordedFailure(dir + ": an earlier run of this configuration failed (" + failure_path(dir) +
-                          "; delete it to run again): " + failed->value("error", std::string("?")));
+  if (const auto failed = ept_failure(dir)) throw recorded_failure(dir, *failed);
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
   StageRunner runner(label_of(spec, "ept"), run.protocol, options.quiet, options.progress_every_s);
@@ -312,7 +319,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     throw;
   }
   nlohmann::json levels = nlohmann::json::array();
-  for (int k = 0; k < n; ++k) levels.push_back(dem::io::read_json_file(level_path(dir, k)));
+  for (int k = 0; k < n; ++k) levels.push_back(ept_level(dir, k));
 
   // Summary: the flow function and its linear fit, densities, costs.
   std::vector<double> s1, su;

@@ -56,6 +56,12 @@ struct RecordedFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The RecordedFailure for the run in `dir` whose record ept_failure returned.
+RecordedFailure recorded_failure(const std::string& dir, const nlohmann::json& failure);
+
+/// Level k's result (level_K.json) of the test in `dir`.
+nlohmann::json ept_level(const std::string& dir, int k);
+
 /// Runs or resumes the flow-function test of `spec` (unscaled: its fidelity is applied here)
 /// and returns the summary, also written to output_dir/summary.json. Throws InputError if the
 /// folder holds a run of another spec or the spec cannot be run, StageFailed if a stage fails
