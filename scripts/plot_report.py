@@ -1326,17 +1326,21 @@ def plot_sensitivity_morris(plt, sens, folder, written):
         lab, unit = output_label(o)
         ax.set_title(lab, fontsize=9.5)
         ax.set_xlabel(f"effect per bound range ({unit})")
-        ax.set_xlim(0, None)
-        # Effects lost to failed design points: "n/r" at the panel's right edge, or a note if none is left.
+        # Effects lost to failed design points: "n/r" just past the parameter's longer bar (the axis
+        # keeps room for it, so it never sits on a bar), or a note if none is left.
         r = sens["morris"]["trajectories"]
         used = [e[p].get("effects") for p in names]
+        ends = [max(v for v in (e[p]["mu_star"], e[p]["sigma"], 0.0) if v is not None) for p in names]
+        partial = [n is not None and 0 < n < r for n in used]
+        top = max(ends, default=0.0)
+        ax.set_xlim(0, top * 1.3 if any(partial) and top > 0 else None)
         if all(n == 0 for n in used):
             ax.text(0.5, 0.5, "no elementary effect left:\nthe design points failed", transform=ax.transAxes,
                     ha="center", va="center", fontsize=8.5, color="#b22222")
         for i, n in enumerate(used):
-            if n is not None and 0 < n < r:
-                ax.text(0.99, i, f"{n}/{r} effects", transform=ax.get_yaxis_transform(), ha="right",
-                        va="center", fontsize=7, color="#555555")
+            if partial[i]:
+                ax.text(ends[i] + 0.02 * top, i, f"{n}/{r} effects", ha="left", va="center", fontsize=7,
+                        color="#555555")
     for k in range(len(outs), nrow * ncol):
         axes[k // ncol, k % ncol].set_visible(False)
     axes[0, ncol - 1].legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, frameon=False)
