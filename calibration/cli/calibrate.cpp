@@ -3,11 +3,13 @@
 // writing reports/<study>/report.json. Interrupted (or stopped by --max-evaluations), the same
 // command resumes from the history.
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/problems.hpp"
 #include "calibration/calib/status.hpp"
 #include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
 #include "calibration/lab/ept.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -26,9 +28,13 @@ int calibrate(const Args& args) {
   const std::string out = a.get("reports", (fs::path("reports") / study.name).string());
   const auto model = calib::make_model(study, o.runs_dir,
                                        o.progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
-  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s)%s; history %s\n",
+  // A per-moisture parameter is one coordinate per moisture content: say the search's dimension too.
+  std::size_t dimension = 0;
+  for (const auto& p : calib::make_problems(study)) dimension = std::max(dimension, p.coordinates.size());
+  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s) (%s %zu-D search%s); "
+              "history %s\n",
               study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
-              study.joint() ? " (joint)" : " (one search per moisture content)",
+              study.joint() ? "one joint" : "one", dimension, study.joint() ? "" : " per moisture content",
               (fs::path(o.runs_dir) / "history.h5").string().c_str());
   if (fs::exists(fs::path(o.runs_dir) / "history.h5")) { // a restart: say where it stands
     const auto st = calib::calibration_status(study, o.runs_dir);
