@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 namespace calidem::cli {
 
@@ -31,11 +32,12 @@ int calibrate(const Args& args) {
   // A per-moisture parameter is one coordinate per moisture content: say the search's dimension too.
   std::size_t dimension = 0;
   for (const auto& p : calib::make_problems(study)) dimension = std::max(dimension, p.coordinates.size());
-  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s) (%s %zu-D search%s); "
-              "history %s\n",
+  const std::string search = study.joint()
+                                 ? "one joint " + std::to_string(dimension) + "-D search"
+                                 : "one " + std::to_string(dimension) + "-D search per moisture content";
+  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s) (%s); history %s\n",
               study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
-              study.joint() ? "one joint" : "one", dimension, study.joint() ? "" : " per moisture content",
-              (fs::path(o.runs_dir) / "history.h5").string().c_str());
+              search.c_str(), (fs::path(o.runs_dir) / "history.h5").string().c_str());
   if (fs::exists(fs::path(o.runs_dir) / "history.h5")) { // a restart: say where it stands
     const auto st = calib::calibration_status(study, o.runs_dir);
     std::printf("  resuming: %ld evaluations recorded, at most %ld left",
