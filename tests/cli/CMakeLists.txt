@@ -65,7 +65,7 @@ set_tests_properties(cli:plot cli:report-plots cli:plot-not-json cli:plot-missin
 set(CAL_DATA ${CLI_DIR}/data/plot_calibration)
 add_test(NAME cli:plot-calibration
          COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CAL_DATA} -DWORK=${PLOT_WORK}/calibration
-                 -DFIGURES=calibration_history,parameter_traces,fit_flow_function,moisture_map
+                 -DFIGURES=calibration_history,parameter_traces,fit_flow_function,fit_bulk_density_k0,moisture_map
                  "-DEXPECT_TEXT=# Calibration plot_calibration: summary,Total misfit **11540**,| 1 | `joint` | 10.14,| 4 | `joint` | 29.03,37 (2 failed),needs 0 < k1 <= k2,Surface energy map,History: "
                  -P ${CLI_DIR}/check_plot.cmake)
 # Without its history the report alone still gives the fit and map figures, and summary.md says why
@@ -73,7 +73,7 @@ add_test(NAME cli:plot-calibration
 add_test(NAME cli:plot-calibration-no-history
          COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${CAL_DATA}
                  -DWORK=${PLOT_WORK}/calibration-no-history -DDELETE=history.h5
-                 -DFIGURES=fit_flow_function,moisture_map -DABSENT=calibration_history,parameter_traces
+                 -DFIGURES=fit_flow_function,fit_bulk_density_k0,moisture_map -DABSENT=calibration_history,parameter_traces
                  "-DEXPECT_TEXT=was not found,calibration history and parameter traces are not drawn,Total misfit"
                  -P ${CLI_DIR}/check_plot.cmake)
 add_test(NAME cli:plot-calibration-missing-field
