@@ -1271,61 +1271,51 @@ def plot_fit_flow_function(plt, cal, folder, written):
 
 def plot_fit_bulk_density_k0(plt, cal, folder, written):
     """Bulk density against sigma_1 and K0 per moisture content, fitted model against lab (the residuals)."""
-    mos = [m for m in cal["moisture"] if m["residuals"]["bulk_density"] or m["residuals"]["k0"]]
-    if not mos:
+    colour = {m["mc_percent"]: PALETTE[k % len(PALETTE)] for k, m in enumerate(cal["moisture"])}
+    with_bd = [m for m in cal["moisture"] if m["residuals"]["bulk_density"]]
+    with_k0 = [m for m in cal["moisture"] if m["residuals"]["k0"]]
+    panels = (["bulk_density"] if with_bd else []) + (["k0"] if with_k0 else [])
+    if not panels:
         return False
-    with_k0 = [m for m in mos if m["residuals"]["k0"]]
-    ncol = 2 if with_k0 else 1
-    fig, axes = plt.subplots(1, ncol, figsize=(5.4 * ncol, 4.6), squeeze=False,
-                             gridspec_kw={"width_ratios": [1.6, 1.0]} if ncol == 2 else None)
-    ax = axes[0, 0]
-    bd_total, any_bd = 0.0, False
-    for k, m in enumerate(cal["moisture"]):
-        pts = sorted(m["residuals"]["bulk_density"], key=lambda q: q["stress"])
-        if not pts:
-            continue
-        any_bd = True
-        bd_total += m["misfit_terms"]["bulk_density"]
-        colour = PALETTE[k % len(PALETTE)]
-        s1 = [q["stress"] for q in pts]
-        src = m["bulk_density_from"]
-        lab_mc = f", lab at MC {fmt_mc(src)}" if src is not None and src != m["mc_percent"] else ""
-        ax.errorbar(s1, [q["lab"] for q in pts], yerr=[q["u"] for q in pts], ls="--", lw=0.9, marker="o",
-                    mfc="white", color=colour, label=f"lab, MC {fmt_mc(m['mc_percent'])}{lab_mc}")
-        ax.plot(s1, [q["model"] for q in pts], ls="-", lw=1.6, marker="o", mec="black", mew=0.6, color=colour,
-                label=f"model, MC {fmt_mc(m['mc_percent'])}: term {m['misfit_terms']['bulk_density']:.4g}")
-    if any_bd:
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.4 * len(panels), 4.6), squeeze=False,
+                             gridspec_kw={"width_ratios": [1.6, 1.0]} if len(panels) == 2 else None)
+    axes = dict(zip(panels, axes[0]))
+    if with_bd:
+        ax = axes["bulk_density"]
+        for m in with_bd:
+            pts = sorted(m["residuals"]["bulk_density"], key=lambda q: q["stress"])
+            s1, c, src = [q["stress"] for q in pts], colour[m["mc_percent"]], m["bulk_density_from"]
+            lab_mc = f", lab at MC {fmt_mc(src)}" if src is not None and src != m["mc_percent"] else ""
+            ax.errorbar(s1, [q["lab"] for q in pts], yerr=[q["u"] for q in pts], ls="--", lw=0.9, marker="o",
+                        mfc="white", color=c, label=f"lab, MC {fmt_mc(m['mc_percent'])}{lab_mc}")
+            ax.plot(s1, [q["model"] for q in pts], ls="-", lw=1.6, marker="o", mec="black", mew=0.6, color=c,
+                    label=f"model, MC {fmt_mc(m['mc_percent'])}: term {m['misfit_terms']['bulk_density']:.4g}")
         ax.set_xlim(left=0)
         ax.set_xlabel(f"consolidation stress {S1} (kPa)")
         ax.set_ylabel("bulk density (kg/m$^3$)")
-        ax.set_title(f"Bulk density (misfit terms, sum {bd_total:.4g})", fontsize=10)
+        total = sum(m["misfit_terms"]["bulk_density"] for m in with_bd)
+        ax.set_title(f"Bulk density (misfit terms, sum {total:.4g})", fontsize=10)
         ax.legend(loc="best", frameon=False, fontsize=7.5)
-    else:
-        empty_note(ax, "no bulk density in the misfit")
     if with_k0:
-        ax = axes[0, 1]
-        for k, m in enumerate(cal["moisture"]):
-            for q in m["residuals"]["k0"]:
-                colour = PALETTE[k % len(PALETTE)]
-                src = m["k0_from"]
-                ax.errorbar([m["mc_percent"]], [q["lab"]], yerr=[q["u"]], marker="o", mfc="white", color=colour,
-                            ls="none", ms=7)
-                ax.plot([m["mc_percent"]], [q["model"]], marker="D", color=colour, mec="black", mew=0.6, ms=7,
-                        ls="none")
-                ax.annotate(f"{m['misfit_terms']['k0']:.3g}", (m["mc_percent"], q["model"]), textcoords="offset points",
-                            xytext=(6, 0), va="center", fontsize=7.5, color="#444444")
-                if src is not None and src != m["mc_percent"]:
-                    ax.annotate(f"lab MC {fmt_mc(src)}", (m["mc_percent"], q["lab"]), textcoords="offset points",
-                                xytext=(6, 0), va="center", fontsize=7, color="#777777")
+        ax = axes["k0"]
+        pts = [(m, q) for m in with_k0 for q in m["residuals"]["k0"]]
+        for m, q in pts:
+            mc, c, src = m["mc_percent"], colour[m["mc_percent"]], m["k0_from"]
+            ax.errorbar([mc], [q["lab"]], yerr=[q["u"]], marker="o", mfc="white", color=c, ls="none", ms=7)
+            ax.plot([mc], [q["model"]], marker="D", color=c, mec="black", mew=0.6, ms=7, ls="none")
+            ax.annotate(f"{m['misfit_terms']['k0']:.3g}", (mc, q["model"]), textcoords="offset points",
+                        xytext=(6, 0), va="center", fontsize=7.5, color="#444444")
+            if src is not None and src != mc:
+                ax.annotate(f"lab MC {fmt_mc(src)}", (mc, q["lab"]), textcoords="offset points", xytext=(6, 0),
+                            va="center", fontsize=7, color="#777777")
         ax.plot([], [], marker="o", mfc="white", color="#444444", ls="none", label="lab ±1 u")
         ax.plot([], [], marker="D", color="#444444", mec="black", mew=0.6, ls="none", label="model (K₀ term beside)")
         ax.set_xlabel("moisture content (%)")
         ax.set_ylabel(f"{K0} (lateral / vertical stress)")
-        top = max(max(q["lab"] + q["u"], q["model"]) for m in with_k0 for q in m["residuals"]["k0"])
-        ax.set_ylim(0, 1.12 * top)
+        ax.set_ylim(0, 1.12 * max(max(q["lab"] + q["u"], q["model"]) for _, q in pts))
         ax.margins(x=0.25)
-        stress = sorted({q["stress"] for m in with_k0 for q in m["residuals"]["k0"]})
-        ax.set_title(f"{K0} at σ_v {', '.join(f'{s:g}' for s in stress)} kPa", fontsize=10)
+        stress = ", ".join(f"{s:g}" for s in sorted({q["stress"] for _, q in pts}))
+        ax.set_title(f"{K0} at σ_v {stress} kPa", fontsize=10)
         ax.legend(loc="lower right", frameon=False, fontsize=7.5)
     fig.suptitle(f"Calibration {cal['study']}: bulk density and {K0}, fitted model against lab (open: lab)")
     save(plt, fig, folder, "fit_bulk_density_k0", written)
