@@ -1306,8 +1306,9 @@ def plot_fit_bulk_density_k0(plt, cal, folder, written):
             ax.annotate(f"{m['misfit_terms']['k0']:.3g}", (mc, q["model"]), textcoords="offset points",
                         xytext=(6, 0), va="center", fontsize=7.5, color="#444444")
             if src is not None and src != mc:
-                ax.annotate(f"lab MC {fmt_mc(src)}", (mc, q["lab"]), textcoords="offset points", xytext=(6, 0),
-                            va="center", fontsize=7, color="#777777")
+                # Below the marker, vertical: beside it, it runs into the next moisture content's.
+                ax.annotate(f"lab MC {fmt_mc(src)}", (mc, q["lab"] - q["u"]), textcoords="offset points",
+                            xytext=(0, -4), ha="center", va="top", rotation=90, fontsize=7, color="#777777")
         ax.plot([], [], marker="o", mfc="white", color="#444444", ls="none", label="lab ±1 u")
         ax.plot([], [], marker="D", color="#444444", mec="black", mew=0.6, ls="none", label="model (K₀ term beside)")
         ax.set_xlabel("moisture content (%)")
