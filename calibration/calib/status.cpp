@@ -140,8 +140,10 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
   const auto records =
       exists ? read_history_patiently(history) : std::map<std::string, std::vector<EvaluationRecord>>{};
   const int global_budget = s.global.algorithm == "none" ? 0 : s.global.max_evaluations;
-  // The local stage's first point is the best one so far again: a row, read back, not counted.
-  const int local_budget = s.local.algorithm == "none" ? 0 : s.local.max_evaluations + 1;
+  // After a global stage, the local stage's first point is the best one so far again: a row,
+  // read back, not counted (calibrate.cpp). Without one, the start is a new point and counted.
+  const int local_budget =
+      s.local.algorithm == "none" ? 0 : s.local.max_evaluations + (global_budget > 0 ? 1 : 0);
   const int replicate_budget = s.replicates - 1;
   json problems = json::array();
   long recorded = 0, planned = 0;

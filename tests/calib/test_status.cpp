@@ -72,6 +72,26 @@ TEST_CASE("status: counts by stage part-way, the file untouched, and the best po
   CHECK(q["best"]["misfit"].get<double>() == done.report["misfit"].get<double>());
 }
 
+TEST_CASE("status: without a global stage the local start is counted, so a finished search has none left") {
+  test::TempDir dir;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
+  j["search"]["global"] = {{"algorithm", "none"}, {"max_evaluations", 0}};
+  j["search"]["local"]["max_evaluations"] = 6; // well short of convergence: MAXEVAL ends it
+  j["replicates"] = 2;
+  const calib::Study study = calib::load_study(dir.write("study.json", j.dump(2)));
+  const calib::StandinModel model;
+  CHECK(calib::calibration_status(study, dir.path("runs"))["evaluations"]["planned_at_most"] == 6 + 1);
+
+  const auto done = calib::calibrate(study, model, {dir.path("runs"), -1, false});
+  REQUIRE(done.complete);
+  REQUIRE(done.report["problems"][0]["stages"][0]["result"] == "MAXEVAL_REACHED");
+  const auto end = calib::calibration_status(study, dir.path("runs"));
+  const json& q = end["problems"][0];
+  CHECK(q["local"]["recorded"] == 6);
+  CHECK(q["local"]["at_most"] == 6);
+  CHECK(end["evaluations"]["left_at_most"] == 0);
+}
+
 TEST_CASE("status: a lab study's unfinished and failed EPT runs with their levels and latest checkpoint") {
   namespace fs = std::filesystem;
   test::TempDir dir;
