@@ -43,9 +43,11 @@ int calibrate(const Args& args) {
     std::printf("  resuming: %ld evaluations recorded, at most %ld left",
                 st["evaluations"]["recorded"].get<long>(), st["evaluations"]["left_at_most"].get<long>());
     if (st.contains("runs"))
-      std::printf("; %ld EPT runs finished, %zu cut off (their evaluation is computed first, each run "
-                  "from its checkpoint if it has one)",
-                  st["runs"]["finished"].get<long>(), st["runs"]["unfinished"].size());
+      std::printf("; %ld EPT runs finished, %zu cut off%s", st["runs"]["finished"].get<long>(),
+                  st["runs"]["unfinished"].size(),
+                  st["runs"]["unfinished"].empty()
+                      ? ""
+                      : " (their evaluation is computed first, each run from its checkpoint if it has one)");
     std::printf(" (calidem status %s%s%s for more)\n", a.positional[0].c_str(),
                 a.has("runs") ? " --runs " : "", a.has("runs") ? o.runs_dir.c_str() : "");
   }
