@@ -225,15 +225,15 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   }
   if (s.lhs) {
     const LhsResult l = latin_hypercube(batch, s.parameters.size(), *s.lhs);
-    json per = json::object(), used = json::object();
+    json per = json::object(), samples_used = json::object();
     for (std::size_t o = 0; o < names.size(); ++o) {
       json e = json::object();
       for (std::size_t p = 0; p < s.parameters.size(); ++p) e[s.parameters[p].name] = l.spearman[o][p];
       per[names[o]] = e;
-      used[names[o]] = l.samples_used[o];
+      samples_used[names[o]] = l.samples_used[o];
     }
-    report["lhs"] = {{"samples", s.lhs->samples}, {"seed", s.lhs->seed}, {"spearman", per},
-                     {"samples_used", used},      {"x_unit_box", l.x},   {"y", l.y}};
+    report["lhs"] = {{"samples", s.lhs->samples},    {"seed", s.lhs->seed}, {"spearman", per},
+                     {"samples_used", samples_used}, {"x_unit_box", l.x},   {"y", l.y}};
   }
   // In point order, whatever order the workers finished them in.
   std::sort(failures.begin(), failures.end(), [](const json& a, const json& b) {
