@@ -1,5 +1,6 @@
 # The calibration layer as a library, so that the tests link exactly what the program runs.
 find_package(NLopt CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto) # SHA-256 (calib/sha256.hpp)
 
 add_library(calidem_calibration
   calib/calibrate.cpp
@@ -11,6 +12,7 @@ add_library(calidem_calibration
   calib/misfit.cpp
   calib/parameters.cpp
   calib/sensitivity.cpp
+  calib/runs_lock.cpp
   calib/sensitivity_study.cpp
   calib/sha256.cpp
   calib/standin_model.cpp
@@ -27,7 +29,7 @@ add_library(calidem_calibration
   lab/stage.cpp
   report/study_report.cpp
 )
-target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
+target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt OpenSSL::Crypto calidem_warnings)
 
 add_executable(calidem
   cli/main.cpp

@@ -3,6 +3,7 @@ add_library(calidem_dem
   clump.cpp
   insertion.cpp
   io/checkpoint.cpp
+  io/durable_file.cpp
   io/hdf5_file.cpp
   io/run_record.cpp
   io/xdmf.cpp

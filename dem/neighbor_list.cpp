@@ -1,5 +1,7 @@
 #include "dem/neighbor_list.hpp"
 
+#include "dem/simulation_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -28,8 +30,7 @@ Grid make_grid(const std::vector<Vec3>& position, double cell, std::size_t n) {
     hi = hi.cwiseMax(x);
   }
   if (!lo.allFinite() || !hi.allFinite())
-    throw std::runtime_error(
-        "neighbour search: a sphere position is not finite (the simulation has blown up)");
+    throw SimulationError("neighbour search: a sphere position is not finite (the simulation has blown up)");
   // Bound the number of cells by the number of spheres: a stray sphere far away must not
   // make the grid huge; larger cells only cost more distance checks.
   const double max_cells = 2.0 * static_cast<double>(n) + 64;

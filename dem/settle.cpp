@@ -1,5 +1,7 @@
 #include "dem/settle.hpp"
 
+#include "dem/simulation_error.hpp"
+
 #include <sstream>
 #include <stdexcept>
 
@@ -14,7 +16,7 @@ void run_until(World& world, const std::function<bool(const World&)>& done, cons
       s << "stage '" << limit.stage << "' did not reach its target within " << limit.max_time
         << " s of simulated time (t = " << world.time() << " s, kinetic energy " << world.kinetic_energy()
         << " J): the target may be unreachable with these parameters, or the time limit is too short";
-      throw std::runtime_error(s.str());
+      throw SimulationError(s.str());
     }
     world.run(static_cast<std::uint64_t>(limit.check_every));
     if (progress) progress(world);

@@ -2,6 +2,7 @@
 
 #include "dem/input_error.hpp"
 #include "dem/rigid_rotation.hpp"
+#include "dem/simulation_error.hpp"
 #include "dem/spatial_order.hpp"
 
 #include <algorithm>
@@ -216,7 +217,7 @@ TimeStepCheck World::check_time_step(double relative_overlap) const {
   return {critical, settings_.safe_fraction * critical, k, m, overlap};
 }
 
-void World::guard_time_step(double relative_overlap) const {
+void World::guard_time_step(double relative_overlap, bool mid_run) const {
   const TimeStepCheck c = check_time_step(relative_overlap);
   if (c.critical == 0 || settings_.time_step <= c.allowed) return;
   std::ostringstream s;
@@ -226,6 +227,9 @@ void World::guard_time_step(double relative_overlap) const {
     << " kg, k = " << c.stiffness << " N/m at an overlap of " << c.overlap << " m, t = " << seconds(time_)
     << "). Reduce time_step to at most " << c.allowed
     << " s, or use softer contacts (smaller k2 / Young's modulus) or heavier particles.";
+  // Before the first step the setting is wrong; mid-run the contacts became deeper than the
+  // step allows, which these parameters do to this sample.
+  if (mid_run) throw SimulationError("time_step: " + s.str());
   throw InputError("time_step", s.str());
 }
 
@@ -235,13 +239,13 @@ void World::guard_overlaps() const {
     s << "a contact overlaps by " << stats_.max_relative_overlap
       << " of the sphere radius at t = " << seconds(time_) << " (limit " << settings_.max_overlap
       << "): bodies were placed overlapping each other or outside a wall, or the loading is far too fast";
-    throw std::runtime_error(s.str());
+    throw SimulationError(s.str());
   }
 }
 
 void World::prepare() {
   engine_->resize(spheres_.size(), walls_.size());
-  guard_time_step(settings_.reference_overlap);
+  guard_time_step(settings_.reference_overlap, false);
   rebuild(false);
   // A zero step: forces of the current state without advancing the incremental springs, so
   // that re-preparing (after adding a wall, say) does not count a displacement twice.
@@ -259,14 +263,14 @@ void World::rebuild(bool reorder) {
       s << "body " << b << " has a non-finite position or velocity at t = " << seconds(time_)
         << ": the integration has blown up (time step too large for the contact stiffness, or overlapping "
            "initial positions)";
-      throw std::runtime_error(s.str());
+      throw SimulationError(s.str());
     }
     if ((x.array() < settings_.domain_min.array()).any() ||
         (x.array() > settings_.domain_max.array()).any()) {
       std::ostringstream s;
       s << "body " << b << " left the domain at t = " << seconds(time_) << " (position " << x.transpose()
         << " m): a wall is missing or was removed, or the particle was ejected by an excessive overlap";
-      throw std::runtime_error(s.str());
+      throw SimulationError(s.str());
     }
   }
   if (reorder) reorder_bodies();
@@ -293,7 +297,8 @@ void World::rebuild(bool reorder) {
   for (const auto& w : walls_) wall_anchor_.push_back(anchor(w));
   ++list_builds_;
   guard_overlaps();
-  if (stats_.max_relative_overlap > settings_.reference_overlap) guard_time_step(stats_.max_relative_overlap);
+  if (stats_.max_relative_overlap > settings_.reference_overlap)
+    guard_time_step(stats_.max_relative_overlap, true);
 }
 
 bool World::walls_moved() const {
@@ -505,7 +510,7 @@ World World::restore(ContactModel model, WorldState s) {
   // A fresh list from the restored positions, carrying the imported history: results do not
   // depend on when the list was built (see tests/system/test_determinism.cpp).
   w.list_ = w.engine_->import_history(s.contacts, ns, w.walls_.size());
-  if (s.ready) w.guard_time_step(w.settings_.reference_overlap);
+  if (s.ready) w.guard_time_step(w.settings_.reference_overlap, false);
   w.rebuild(false);
   w.list_builds_ = s.list_builds; // the restore's own build is not part of the run
   w.ready_ = s.ready;

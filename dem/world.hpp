@@ -140,7 +140,7 @@ private:
   // The axisymmetric fast path, given the body's symmetry axis k in world coordinates.
   Vec3 axial_angular_velocity(std::size_t body, int k, const Vec3& axis) const;
   void update_axial_spheres(std::size_t body, int k, const Vec3& axis);
-  void guard_time_step(double relative_overlap) const;
+  void guard_time_step(double relative_overlap, bool mid_run) const;
   void guard_overlaps() const;
 
   WorldSettings settings_;

@@ -4,11 +4,13 @@
 #include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/problems.hpp"
+#include "calibration/calib/runs_lock.hpp"
 #include "calibration/calib/sha256.hpp"
 #include "calibration/calib/standin_model.hpp"
 #include "calibration/data/sample_statistics.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/simulation_error.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -46,17 +48,24 @@ struct BudgetReached {};
 class Budget {
 public:
   explicit Budget(long left) : left_(left) {}
-  /// Takes one evaluation from the budget; false when it is spent (a negative budget is unlimited).
+  /// Takes one evaluation from the budget; false when it is spent (a negative budget is
+  /// unlimited) or the calibration is stopping.
   bool take() {
     const std::lock_guard<std::mutex> lock(m_);
-    if (left_ == 0) return false;
+    if (left_ == 0 || stopping_) return false;
     if (left_ > 0) --left_;
     return true;
+  }
+  /// An error that stops the calibration: the other problems start nothing new.
+  void stop() {
+    const std::lock_guard<std::mutex> lock(m_);
+    stopping_ = true;
   }
 
 private:
   std::mutex m_;
   long left_;
+  bool stopping_ = false;
 };
 
 class Runner {
@@ -97,22 +106,32 @@ public:
     const std::size_t n = problem_.mcs.size();
     r.moisture.resize(n);
     std::vector<std::string> errors(n);
-    run_concurrently(n, inner_, [&](std::size_t k) {
-      const MoistureTarget& t = study_.moisture[problem_.mcs[k]];
-      MoistureRecord& mr = r.moisture[k];
-      mr.parameters = parameters_at(study_, problem_, problem_.mcs[k], x);
-      try {
-        CoreSlots::Held core(cores_, !model_.takes_core_itself());
-        ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
-                      problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent), &core};
-        mr.outputs = model_.evaluate(in, seed);
-        mr.terms = compute_misfit(study_, t, mr.outputs).terms;
-      } catch (const std::exception& e) {
-        errors[k] = mc_name(t.mc_percent) + ": " + e.what();
-      } catch (...) {
-        errors[k] = mc_name(t.mc_percent) + ": unknown exception";
-      }
-    });
+    // Only a simulation failure is a result (a failed point); anything else (an I/O error, a
+    // damaged file, a bug) stops the calibration with nothing recorded for this evaluation, so
+    // that the same command gives the same answer once the cause is removed.
+    try {
+      run_concurrently(n, inner_, [&](std::size_t k) {
+        const MoistureTarget& t = study_.moisture[problem_.mcs[k]];
+        MoistureRecord& mr = r.moisture[k];
+        mr.parameters = parameters_at(study_, problem_, problem_.mcs[k], x);
+        try {
+          CoreSlots::Held core(cores_, !model_.takes_core_itself());
+          ModelInput in{mr.parameters, t.sigma_1, t.k0_stress,
+                        problem_.name + "_e" + std::to_string(index) + "_" + mc_name(t.mc_percent), &core};
+          mr.outputs = model_.evaluate(in, seed);
+          mr.terms = compute_misfit(study_, t, mr.outputs).terms;
+        } catch (const dem::SimulationError& e) {
+          errors[k] = mc_name(t.mc_percent) + ": " + e.what();
+        }
+      });
+    } catch (...) {
+      budget_.stop();
+      std::fprintf(stderr,
+                   "  %s #%zu: stopped, nothing recorded for it (rerun the same command once the cause "
+                   "is removed)\n",
+                   problem_.name.c_str(), index);
+      throw;
+    }
     for (const auto& e : errors)
       if (!e.empty() && r.ok) {
         r.ok = false;
@@ -363,6 +382,7 @@ std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir, R
 
 CalibrationResult calibrate(const Study& s, const Model& model, const CalibrationOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  const RunsLock writer(o.runs_dir, "calidem calibrate " + s.file);
   History history((std::filesystem::path(o.runs_dir) / "history.h5").string(), s.source.dump(2));
   Budget budget(o.max_new_evaluations);
   CalibrationResult result;

@@ -1,11 +1,17 @@
 #include "calibration/calib/history.hpp"
 
+#include "calibration/calib/sha256.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/durable_file.hpp"
 #include "dem/io/hdf5_file.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 namespace calidem::calib {
 
@@ -17,19 +23,133 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* format_name = "calidem-calibration-history";
+// 1: no checksums (read as they are); 2: a SHA-256 per record and of the study text.
+constexpr int format_version = 2;
+
+// One evaluation as its rows are stored: what is written, what is read and what is checksummed
+// are the same values, so a record's checksum does not depend on how it is turned back into
+// an EvaluationRecord.
+struct MoistureRow {
+  std::vector<double> parameters; // 6
+  std::vector<double> sigma_u;    // Pa, levels (NaN when failed)
+  std::vector<double> bulk_density;
+  double k0 = nan;
+  std::vector<double> terms; // 3
+};
+
+struct Row {
+  std::int32_t stage = 0;
+  std::vector<double> x;
+  std::int64_t seed = 0;
+  std::int32_t status = 0; // 0 ok, 1 failed
+  double misfit = 0;
+  std::vector<double> terms; // 3
+  double wall_s = 0;
+  std::string error;
+  std::vector<MoistureRow> moisture;
+};
 
 std::vector<double> terms_row(const MisfitTerms& t) {
   return {t.flow_function, t.bulk_density, t.k0};
 }
-MisfitTerms terms_of(const double* row) {
+MisfitTerms terms_of(const std::vector<double>& row) {
   return {row[0], row[1], row[2]};
 }
 
-std::vector<double> parameter_row(const ContactParameters& p) {
-  return {p.surface_energy, p.k1, p.k2, p.sliding_friction, p.rolling_friction, p.f0};
+Row to_row(const EvaluationRecord& r, const ProblemShape& shape) {
+  if (r.x.size() != shape.dimension || r.moisture.size() != shape.levels.size())
+    throw std::logic_error("history: record does not match the problem's shape");
+  Row w{static_cast<std::int32_t>(r.stage),
+        r.x,
+        static_cast<std::int64_t>(r.seed),
+        r.ok ? 0 : 1,
+        r.misfit,
+        terms_row(r.terms),
+        r.wall_s,
+        r.ok ? "" : r.error,
+        {}};
+  for (std::size_t m = 0; m < shape.levels.size(); ++m) {
+    const auto& mr = r.moisture[m];
+    const std::size_t n = std::max<std::size_t>(shape.levels[m], 1);
+    MoistureRow row;
+    const auto& p = mr.parameters;
+    row.parameters = {p.surface_energy, p.k1, p.k2, p.sliding_friction, p.rolling_friction, p.f0};
+    row.sigma_u = mr.outputs.sigma_u;
+    row.bulk_density = mr.outputs.bulk_density;
+    if (row.sigma_u.size() != n) row.sigma_u.assign(n, nan);
+    if (row.bulk_density.size() != n) row.bulk_density.assign(n, nan);
+    row.k0 = mr.outputs.k0.value_or(nan);
+    row.terms = terms_row(mr.terms);
+    w.moisture.push_back(std::move(row));
+  }
+  return w;
 }
-ContactParameters parameters_of(const double* r) {
-  return {r[0], r[1], r[2], r[3], r[4], r[5]};
+
+EvaluationRecord from_row(const Row& w) {
+  EvaluationRecord r;
+  r.stage = static_cast<Stage>(w.stage);
+  r.x = w.x;
+  r.seed = static_cast<std::uint64_t>(w.seed);
+  r.ok = w.status == 0;
+  r.error = w.error;
+  r.misfit = w.misfit;
+  r.terms = terms_of(w.terms);
+  r.wall_s = w.wall_s;
+  for (const auto& m : w.moisture) {
+    MoistureRecord mr;
+    const auto& p = m.parameters;
+    mr.parameters = {p[0], p[1], p[2], p[3], p[4], p[5]};
+    mr.terms = terms_of(m.terms);
+    if (r.ok) {
+      mr.outputs.sigma_u = m.sigma_u;
+      mr.outputs.bulk_density = m.bulk_density;
+      if (!std::isnan(m.k0)) mr.outputs.k0 = m.k0;
+    }
+    r.moisture.push_back(std::move(mr));
+  }
+  return r;
+}
+
+/// The bytes a record's checksum covers: its problem and index (so that records cannot be
+/// swapped unnoticed) and every stored value, exactly as stored.
+std::string canonical_bytes(const std::string& problem, std::size_t index, const Row& w) {
+  std::string b;
+  const auto put = [&](const auto& v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  const auto put_all = [&](const std::vector<double>& v) {
+    put(static_cast<std::uint64_t>(v.size()));
+    for (const double d : v) put(d);
+  };
+  const auto put_text = [&](const std::string& s) {
+    put(static_cast<std::uint64_t>(s.size()));
+    b += s;
+  };
+  put_text(problem);
+  put(static_cast<std::uint64_t>(index));
+  put(w.stage);
+  put_all(w.x);
+  put(w.seed);
+  put(w.status);
+  put(w.misfit);
+  put_all(w.terms);
+  put(w.wall_s);
+  put_text(w.error);
+  put(static_cast<std::uint64_t>(w.moisture.size()));
+  for (const auto& m : w.moisture) {
+    put_all(m.parameters);
+    put_all(m.sigma_u);
+    put_all(m.bulk_density);
+    put(m.k0);
+    put_all(m.terms);
+  }
+  return b;
+}
+
+/// SHA-256 of a record as four int64 (HDF5's appendable datasets are numeric).
+std::vector<std::int64_t> checksum(const std::string& problem, std::size_t index, const Row& w) {
+  const auto digest = sha256(canonical_bytes(problem, index, w));
+  std::vector<std::int64_t> out(4);
+  std::memcpy(out.data(), digest.data(), digest.size());
+  return out;
 }
 
 void create_problem(Hdf5Group& root, const std::string& problem, const ProblemShape& shape) {
@@ -42,10 +162,13 @@ void create_problem(Hdf5Group& root, const std::string& problem, const ProblemSh
   g.create_appendable("misfit", ElementType::float64, 0, 64);
   g.create_appendable("terms", ElementType::float64, 3, 64);
   g.create_appendable("wall_s", ElementType::float64, 0, 64);
+  g.create_appendable("checksum", ElementType::int64, 4, 64);
   g.create_group("errors");
   g.set_attribute("stage_codes", "0 global, 1 local, 2 replicate");
   g.set_attribute("status_codes", "0 ok, 1 failed (misfit = penalty; message in errors/e<index>)");
   g.set_attribute("terms_columns", "flow_function, bulk_density, k0 (weighted)");
+  g.set_attribute("checksum_columns",
+                  "SHA-256 of the record's values (docs/file-formats.md), as 4 x 64 bits");
   for (std::size_t m = 0; m < shape.levels.size(); ++m) {
     Hdf5Group mg = g.create_group("mc_" + std::to_string(m));
     mg.create_appendable("parameters", ElementType::float64, 6, 64);
@@ -60,39 +183,82 @@ void create_problem(Hdf5Group& root, const std::string& problem, const ProblemSh
   }
 }
 
-void append_record(Hdf5Group& root, const std::string& problem, const ProblemShape& shape,
-                   const EvaluationRecord& r) {
-  if (!root.contains("problems/" + problem)) create_problem(root, problem, shape);
-  Hdf5Group g = root.open_group("problems/" + problem);
-  const auto committed = static_cast<std::size_t>(g.double_attribute("committed"));
-  if (r.x.size() != shape.dimension || r.moisture.size() != shape.levels.size())
-    throw std::logic_error("history: record does not match the problem's shape");
-  g.open_dataset("x").append<double>(r.x);
-  g.open_dataset("stage").append<std::int32_t>(std::vector<std::int32_t>{static_cast<std::int32_t>(r.stage)});
-  g.open_dataset("seed").append<std::int64_t>(std::vector<std::int64_t>{static_cast<std::int64_t>(r.seed)});
-  g.open_dataset("status").append<std::int32_t>(std::vector<std::int32_t>{r.ok ? 0 : 1});
-  g.open_dataset("misfit").append<double>(std::vector<double>{r.misfit});
-  g.open_dataset("terms").append<double>(terms_row(r.terms));
-  g.open_dataset("wall_s").append<double>(std::vector<double>{r.wall_s});
-  for (std::size_t m = 0; m < shape.levels.size(); ++m) {
+void append_row(Hdf5Group& g, const std::string& problem, std::size_t index, const Row& w) {
+  g.open_dataset("x").append<double>(w.x);
+  g.open_dataset("stage").append<std::int32_t>(std::vector<std::int32_t>{w.stage});
+  g.open_dataset("seed").append<std::int64_t>(std::vector<std::int64_t>{w.seed});
+  g.open_dataset("status").append<std::int32_t>(std::vector<std::int32_t>{w.status});
+  g.open_dataset("misfit").append<double>(std::vector<double>{w.misfit});
+  g.open_dataset("terms").append<double>(w.terms);
+  g.open_dataset("wall_s").append<double>(std::vector<double>{w.wall_s});
+  g.open_dataset("checksum").append<std::int64_t>(checksum(problem, index, w));
+  for (std::size_t m = 0; m < w.moisture.size(); ++m) {
     Hdf5Group mg = g.open_group("mc_" + std::to_string(m));
-    const auto& mr = r.moisture[m];
-    const std::size_t n = std::max<std::size_t>(shape.levels[m], 1);
-    auto su = mr.outputs.sigma_u, rho = mr.outputs.bulk_density;
-    if (su.size() != n) su.assign(n, nan);
-    if (rho.size() != n) rho.assign(n, nan);
-    mg.open_dataset("parameters").append<double>(parameter_row(mr.parameters));
-    mg.open_dataset("sigma_u_Pa").append<double>(su);
-    mg.open_dataset("bulk_density_kg_m3").append<double>(rho);
-    mg.open_dataset("k0").append<double>(std::vector<double>{mr.outputs.k0.value_or(nan)});
-    mg.open_dataset("terms").append<double>(terms_row(mr.terms));
+    const auto& row = w.moisture[m];
+    mg.open_dataset("parameters").append<double>(row.parameters);
+    mg.open_dataset("sigma_u_Pa").append<double>(row.sigma_u);
+    mg.open_dataset("bulk_density_kg_m3").append<double>(row.bulk_density);
+    mg.open_dataset("k0").append<double>(std::vector<double>{row.k0});
+    mg.open_dataset("terms").append<double>(row.terms);
   }
-  if (!r.ok) g.open_group("errors").write_string("e" + std::to_string(committed), r.error);
-  // Last: the evaluation counts only once all its rows are written.
-  g.set_attribute("committed", static_cast<double>(committed + 1));
+  if (w.status != 0) g.open_group("errors").write_string("e" + std::to_string(index), w.error);
+  g.set_attribute("committed", static_cast<double>(index + 1));
 }
 
-std::vector<EvaluationRecord> read_problem(const Hdf5Group& g) {
+// The file ends with a line after the HDF5 image (readers of HDF5 ignore bytes past its end)
+// holding the SHA-256 of the image: a reader checks the whole file before trusting any of it.
+constexpr std::string_view file_sum_tag = "\ncalidem-history-sha256 ";
+constexpr std::size_t file_sum_size = file_sum_tag.size() + 64 + 1;
+
+/// The whole file, built in memory.
+std::string file_image(const std::string& path, const std::string& study_json,
+                       const std::map<std::string, std::vector<EvaluationRecord>>& records,
+                       const std::map<std::string, ProblemShape>& shapes) {
+  Hdf5File f = Hdf5File::create_in_memory(path);
+  Hdf5Group root = f.root();
+  root.set_attribute("format", format_name);
+  root.set_attribute("format_version", static_cast<double>(format_version));
+  root.write_string("study", study_json);
+  root.set_attribute("study_sha256", sha256_hex(study_json));
+  root.create_group("problems");
+  for (const auto& [name, shape] : shapes) {
+    create_problem(root, name, shape);
+    Hdf5Group g = root.open_group("problems/" + name);
+    const auto it = records.find(name);
+    if (it == records.end()) continue;
+    for (std::size_t i = 0; i < it->second.size(); ++i) append_row(g, name, i, to_row(it->second[i], shape));
+  }
+  std::string image = f.image();
+  const std::string sum = sha256_hex(image);
+  return image.append(file_sum_tag).append(sum).append("\n");
+}
+
+/// Whether the whole-file checksum holds; `version` 1 files have none.
+bool file_sum_holds(const std::string& bytes, int version) {
+  if (version < 2) return true;
+  if (bytes.size() < file_sum_size) return false;
+  const std::string_view tail = std::string_view(bytes).substr(bytes.size() - file_sum_size);
+  return tail.substr(0, file_sum_tag.size()) == file_sum_tag && tail.back() == '\n' &&
+         tail.substr(file_sum_tag.size(), 64) ==
+             sha256_hex(std::string_view(bytes).substr(0, bytes.size() - file_sum_size));
+}
+
+// ---- reading ----
+
+/// What a file holds: its study text, and per problem its shape and the records that check.
+/// `damage` says what is wrong where it stops being trustworthy (nothing: all is well).
+struct Contents {
+  std::string study_json;
+  std::map<std::string, std::vector<EvaluationRecord>> records;
+  std::map<std::string, ProblemShape> shapes;
+  std::optional<HistoryDamaged> damage;
+};
+
+/// Reads one problem's committed records up to the first that fails its checksum; throws
+/// HistoryDamaged when its datasets cannot be read at all.
+std::vector<EvaluationRecord> read_problem(const std::string& path, const std::string& name,
+                                           const Hdf5Group& g, int version,
+                                           std::optional<HistoryDamaged>& damage) {
   const auto n = static_cast<std::size_t>(g.double_attribute("committed"));
   const auto x = g.open_dataset("x");
   const std::size_t dim = x.columns();
@@ -103,73 +269,116 @@ std::vector<EvaluationRecord> read_problem(const Hdf5Group& g) {
   const auto misfit = g.open_dataset("misfit").read<double>();
   const auto terms = g.open_dataset("terms").read<double>();
   const auto wall = g.open_dataset("wall_s").read<double>();
+  const auto sums =
+      version >= 2 ? g.open_dataset("checksum").read<std::int64_t>() : std::vector<std::int64_t>{};
   if (stage.size() < n || seed.size() < n || status.size() < n || misfit.size() < n || wall.size() < n ||
-      xs.size() < n * dim || terms.size() < 3 * n)
-    throw std::runtime_error("history " + g.file_name() + " " + g.path() +
-                             ": fewer rows than committed evaluations (damaged file)");
-  std::vector<EvaluationRecord> out(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    auto& r = out[i];
-    r.stage = static_cast<Stage>(stage[i]);
-    r.x.assign(xs.begin() + static_cast<std::ptrdiff_t>(i * dim),
-               xs.begin() + static_cast<std::ptrdiff_t>((i + 1) * dim));
-    r.seed = static_cast<std::uint64_t>(seed[i]);
-    r.ok = status[i] == 0;
-    r.misfit = misfit[i];
-    r.terms = terms_of(&terms[3 * i]);
-    r.wall_s = wall[i];
-    if (!r.ok) {
-      const std::string e = "errors/e" + std::to_string(i);
-      r.error = g.contains(e) ? g.open_dataset(e).read_string() : "(no message)";
-    }
-  }
+      xs.size() < n * dim || terms.size() < 3 * n || (version >= 2 && sums.size() < 4 * n))
+    throw HistoryDamaged(path, name, -1, "fewer rows than committed evaluations");
+  struct Mc {
+    std::vector<double> p, su, rho, k0, t;
+    std::size_t levels;
+  };
+  std::vector<Mc> mcs;
   for (std::size_t m = 0; g.contains("mc_" + std::to_string(m)); ++m) {
     const Hdf5Group mg = g.open_group("mc_" + std::to_string(m));
-    const auto p = mg.open_dataset("parameters").read<double>();
     const auto sud = mg.open_dataset("sigma_u_Pa");
-    const std::size_t levels = sud.columns();
-    const auto su = sud.read<double>();
-    const auto rho = mg.open_dataset("bulk_density_kg_m3").read<double>();
-    const auto k0 = mg.open_dataset("k0").read<double>();
-    const auto t = mg.open_dataset("terms").read<double>();
-    if (p.size() < 6 * n || su.size() < levels * n || rho.size() < levels * n || k0.size() < n ||
-        t.size() < 3 * n)
-      throw std::runtime_error("history " + g.file_name() + " " + mg.path() + ": damaged (short datasets)");
-    for (std::size_t i = 0; i < n; ++i) {
-      MoistureRecord mr;
-      mr.parameters = parameters_of(&p[6 * i]);
-      mr.terms = terms_of(&t[3 * i]);
-      if (out[i].ok) {
-        mr.outputs.sigma_u.assign(su.begin() + static_cast<std::ptrdiff_t>(i * levels),
-                                  su.begin() + static_cast<std::ptrdiff_t>((i + 1) * levels));
-        mr.outputs.bulk_density.assign(rho.begin() + static_cast<std::ptrdiff_t>(i * levels),
-                                       rho.begin() + static_cast<std::ptrdiff_t>((i + 1) * levels));
-        if (!std::isnan(k0[i])) mr.outputs.k0 = k0[i];
-      }
-      out[i].moisture.push_back(std::move(mr));
+    Mc c{mg.open_dataset("parameters").read<double>(),
+         sud.read<double>(),
+         mg.open_dataset("bulk_density_kg_m3").read<double>(),
+         mg.open_dataset("k0").read<double>(),
+         mg.open_dataset("terms").read<double>(),
+         sud.columns()};
+    if (c.p.size() < 6 * n || c.su.size() < c.levels * n || c.rho.size() < c.levels * n || c.k0.size() < n ||
+        c.t.size() < 3 * n)
+      throw HistoryDamaged(path, name, -1,
+                           "mc_" + std::to_string(m) + ": fewer rows than committed evaluations");
+    mcs.push_back(std::move(c));
+  }
+  const auto slice = [](const std::vector<double>& v, std::size_t i, std::size_t width) {
+    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(i * width),
+                               v.begin() + static_cast<std::ptrdiff_t>((i + 1) * width));
+  };
+  std::vector<EvaluationRecord> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    Row w{stage[i], slice(xs, i, dim), seed[i], status[i], misfit[i], slice(terms, i, 3), wall[i], "", {}};
+    if (w.status != 0) {
+      const std::string e = "errors/e" + std::to_string(i);
+      w.error = g.contains(e) ? g.open_dataset(e).read_string() : "(no message)";
     }
+    for (const auto& c : mcs)
+      w.moisture.push_back(
+          {slice(c.p, i, 6), slice(c.su, i, c.levels), slice(c.rho, i, c.levels), c.k0[i], slice(c.t, i, 3)});
+    if (version >= 2) {
+      const std::vector<std::int64_t> stored(sums.begin() + static_cast<std::ptrdiff_t>(4 * i),
+                                             sums.begin() + static_cast<std::ptrdiff_t>(4 * i + 4));
+      if (stored != checksum(name, i, w)) {
+        damage.emplace(path, name, static_cast<long>(i), "the record's checksum does not match its values");
+        break;
+      }
+    }
+    out.push_back(from_row(w));
   }
   return out;
 }
 
-/// Writes a history holding `study_json` and what `fill` adds to the root (the problems) to a
-/// temporary file, then renames it over `path`: a kill never leaves half a history there.
-template <class Fill> void write_history(const std::string& path, const std::string& study_json, Fill fill) {
-  const std::string tmp = path + ".tmp";
-  {
-    Hdf5File f = Hdf5File::create(tmp, true);
-    Hdf5Group root = f.root();
-    root.set_attribute("format", format_name);
-    root.set_attribute("format_version", 1.0);
-    root.write_string("study", study_json);
-    root.create_group("problems");
-    fill(root);
-    f.close();
+Contents read_contents(const std::string& path, const std::string& bytes) {
+  Contents c;
+  const auto damaged = [&](const std::string& why) { c.damage.emplace(path, "", -1, why); };
+  try {
+    const Hdf5File f = Hdf5File::open_image(path, bytes);
+    const Hdf5Group root = f.root();
+    // Another kind of file is the user's mistake, not damage: it is never moved aside.
+    if (!root.has_attribute("format") || root.string_attribute("format") != format_name)
+      throw dem::InputError(path, "not a calibration history (attribute format is not " +
+                                      std::string(format_name) + ")");
+    const double version = root.double_attribute("format_version");
+    if (!(version >= 1 && version <= format_version))
+      throw dem::InputError(path, "history format version " + dem::format_number(version) +
+                                      " is newer than this calidem reads (1 to " +
+                                      std::to_string(format_version) + ")");
+    // A changed byte anywhere is damage; the records are still read where they can be, so that
+    // the ones before it are kept and the first bad one is named.
+    if (!file_sum_holds(bytes, static_cast<int>(version)))
+      damaged("the file's SHA-256 (its last line) does not match its contents");
+    c.study_json = root.open_dataset("study").read_string();
+    if (version >= 2 && root.string_attribute("study_sha256") != sha256_hex(c.study_json)) {
+      damaged("the stored study text does not match its checksum");
+      return c;
+    }
+    const Hdf5Group problems = root.open_group("problems");
+    for (const auto& name : problems.children()) {
+      const Hdf5Group g = problems.open_group(name);
+      ProblemShape s{g.open_dataset("x").columns(), {}};
+      for (std::size_t m = 0; g.contains("mc_" + std::to_string(m)); ++m)
+        s.levels.push_back(g.open_group("mc_" + std::to_string(m)).open_dataset("sigma_u_Pa").columns());
+      c.shapes[name] = s;
+      c.records[name] = read_problem(path, name, g, static_cast<int>(version), c.damage);
+    }
+  } catch (const dem::io::Hdf5Error& e) {
+    damaged(std::string("not a readable HDF5 history: ") + e.what());
+  } catch (const HistoryDamaged& e) {
+    c.damage = e;
   }
-  std::filesystem::rename(tmp, path);
+  return c;
+}
+
+/// path.damaged-1, -2, ...: the first name not taken.
+std::string aside_name(const std::string& path) {
+  for (int k = 1;; ++k) {
+    const std::string p = path + ".damaged-" + std::to_string(k);
+    std::error_code ec;
+    if (!std::filesystem::exists(p, ec)) return p;
+  }
 }
 
 } // namespace
+
+HistoryDamaged::HistoryDamaged(const std::string& path, const std::string& problem, long evaluation,
+                               const std::string& why)
+    : std::runtime_error(path + ": damaged calibration history" +
+                         (problem.empty() ? "" : ", problem " + problem) +
+                         (evaluation < 0 ? "" : ", evaluation " + std::to_string(evaluation)) + ": " + why),
+      problem_(problem), evaluation_(evaluation) {}
 
 std::string to_string(Stage s) {
   switch (s) {
@@ -183,86 +392,68 @@ std::string to_string(Stage s) {
   return "unknown";
 }
 
-namespace {
-
-struct Contents {
-  std::string study_json;
-  std::map<std::string, std::vector<EvaluationRecord>> records;
-  std::map<std::string, ProblemShape> shapes;
-};
-
-Contents read_contents(const std::string& path) {
-  Contents c;
-  try {
-    // No lock: a reader must never stop the calibration's next append (see History::append).
-    const Hdf5File f = Hdf5File::open(path, false, Hdf5File::Locking::off);
-    const Hdf5Group root = f.root();
-    if (!root.has_attribute("format") || root.string_attribute("format") != format_name)
-      throw dem::InputError(path, "not a calibration history (attribute format is not " +
-                                      std::string(format_name) + ")");
-    c.study_json = root.open_dataset("study").read_string();
-    const Hdf5Group problems = root.open_group("problems");
-    for (const auto& name : problems.children()) {
-      c.records[name] = read_problem(problems.open_group(name));
-      // The shape is the datasets' own, even when no evaluation was committed.
-      const Hdf5Group g = problems.open_group(name);
-      ProblemShape s{g.open_dataset("x").columns(), {}};
-      for (std::size_t m = 0; g.contains("mc_" + std::to_string(m)); ++m)
-        s.levels.push_back(g.open_group("mc_" + std::to_string(m)).open_dataset("sigma_u_Pa").columns());
-      c.shapes[name] = s;
-    }
-  } catch (const dem::io::Hdf5Error& e) {
-    throw dem::InputError(path, std::string("cannot read the calibration history (damaged by a kill during a "
-                                            "write?); move it away to start afresh: ") +
-                                    e.what());
-  }
-  return c;
-}
-
-} // namespace
-
 std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw dem::InputError(path, "no calibration history there");
-  return read_contents(path).records;
+  std::string bytes;
+  try {
+    bytes = dem::io::read_file(path);
+  } catch (const dem::io::IoError& e) {
+    if (e.error() == ENOENT) throw dem::InputError(path, "no calibration history there");
+    if (e.error() == EISDIR) throw dem::InputError(path, "is a folder, not a calibration history");
+    throw;
+  }
+  Contents c = read_contents(path, bytes);
+  if (c.damage) throw *c.damage;
+  return c.records;
 }
 
-History::History(const std::string& path, const std::string& study_json) : path_(path) {
-  namespace fs = std::filesystem;
-  if (!fs::exists(path)) {
-    if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
-    write_history(path, study_json, [](Hdf5Group&) {});
-    return;
+History::History(const std::string& path, const std::string& study_json)
+    : path_(path), study_json_(study_json) {
+  std::string bytes;
+  try {
+    bytes = dem::io::read_file(path);
+  } catch (const dem::io::IoError& e) {
+    if (e.error() == ENOENT) return; // a new history: written at the first append
+    if (e.error() == EISDIR)
+      throw dem::InputError(path,
+                            "is a folder; the calibration history belongs there (move the folder away)");
+    throw;
   }
-  Contents c = read_contents(path);
-  loaded_ = std::move(c.records);
-  // Rewrite only the committed evaluations, so that appends continue from a clean state.
-  write_history(path, c.study_json, [&](Hdf5Group& root) {
-    for (const auto& [name, recs] : loaded_) {
-      const ProblemShape& s = c.shapes[name];
-      create_problem(root, name, s);
-      for (const auto& r : recs) append_record(root, name, s, r);
-    }
-  });
+  Contents c = read_contents(path, bytes);
+  if (!c.study_json.empty()) study_json_ = c.study_json;
+  records_ = std::move(c.records);
+  shapes_ = std::move(c.shapes);
+  if (!c.damage) return;
+  // Kept aside for inspection; what checked is written back at once, so the file under its
+  // name is always trustworthy.
+  const std::string aside = aside_name(path);
+  dem::io::rename_durably(path, aside);
+  long kept = 0;
+  for (const auto& [name, recs] : records_) kept += static_cast<long>(recs.size());
+  std::fprintf(stderr,
+               "calidem: %s\n  moved it to %s; kept the %ld evaluations before the damage, the rest are "
+               "computed again (run folders that are complete are read back, not simulated)\n",
+               c.damage->what(), aside.c_str(), kept);
+  dem::io::write_file_atomically(path, file_image(path, study_json_, records_, shapes_));
 }
 
 std::vector<EvaluationRecord> History::records(const std::string& problem) const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = loaded_.find(problem);
-  return it == loaded_.end() ? std::vector<EvaluationRecord>{} : it->second;
+  const auto it = records_.find(problem);
+  return it == records_.end() ? std::vector<EvaluationRecord>{} : it->second;
 }
 
 void History::append(const std::string& problem, const ProblemShape& shape, const EvaluationRecord& r) {
   const std::lock_guard<std::mutex> lock(mutex_);
-  // Opened per evaluation: between evaluations the file is closed and complete on disk. Without
-  // HDF5's file lock: with it, anyone reading the history in another process at that moment
-  // (`calidem status`, h5dump, h5py keeping it open) would make the open fail and stop the
-  // calibration. The appends themselves are serialised by mutex_; a reader that meets one
-  // half-written sees rows past "committed" or an error, and reads again.
-  Hdf5File f = Hdf5File::open(path_, true, Hdf5File::Locking::off);
-  Hdf5Group root = f.root();
-  append_record(root, problem, shape, r);
-  f.flush();
-  f.close();
+  auto records = records_;
+  auto shapes = shapes_;
+  shapes.emplace(problem, shape);
+  records[problem].push_back(r);
+  if (std::filesystem::path(path_).has_parent_path())
+    std::filesystem::create_directories(std::filesystem::path(path_).parent_path());
+  // The new state is adopted only once it is on disk: a failed write changes nothing.
+  dem::io::write_file_atomically(path_, file_image(path_, study_json_, records, shapes));
+  records_ = std::move(records);
+  shapes_ = std::move(shapes);
 }
 
 } // namespace calidem::calib

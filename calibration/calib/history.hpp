@@ -1,20 +1,24 @@
 #pragma once
 // The evaluation history of a calibration: every evaluation, as it completes, in one HDF5 file
-// (runs/<study>/history.h5; layout in README "Calibration history"). It is what makes a
-// calibration resumable: a restarted run replays the recorded evaluations to the optimiser in
-// order instead of recomputing them (calibrate.hpp).
+// (runs/<study>/history.h5; layout in docs/file-formats.md). It is what makes a calibration
+// resumable: a restarted run replays the recorded evaluations to the optimiser in order instead
+// of recomputing them (calibrate.hpp).
 //
-// Crash safety: each evaluation appends one row to every dataset of its problem, then raises the
-// problem's "committed" attribute and flushes. Rows past "committed" belong to an evaluation
-// that was cut off; opening a history drops them by rewriting the file (a temporary file and a
-// rename, so the old file stays whole until the new one is). HDF5 itself has no journal: a kill
-// in the milliseconds of a flush can still damage the file, which is then reported, not guessed.
+// Crash safety: every append builds the whole file in memory and replaces the old one with
+// dem::io::write_file_atomically (a temporary file, fsync, rename, fsync of the folder), so a
+// kill at any write or a full disk leaves the previous history whole, and an I/O error is
+// thrown (IoError) with nothing recorded. Each record carries a SHA-256 checksum of its values
+// (format version 2): a flipped bit is found and named, never replayed.
+//
+// One writer: the calibration holds the runs folder's lock (runs_lock.hpp). Readers (`calidem
+// status`, a report replay, h5py) never write and may read at any moment: a rename is atomic.
 #include "calibration/calib/misfit.hpp"
 #include "calibration/calib/model.hpp"
 
 #include <cstdint>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,28 +51,50 @@ struct ProblemShape {
   std::vector<std::size_t> levels;
 };
 
+/// A history file that is there but cannot be trusted: unreadable as HDF5, short datasets, or a
+/// record whose checksum does not match. `problem` and `evaluation` name the first bad record
+/// when one is known (else empty and -1).
+class HistoryDamaged : public std::runtime_error {
+public:
+  HistoryDamaged(const std::string& path, const std::string& problem, long evaluation,
+                 const std::string& why);
+  const std::string& problem() const { return problem_; }
+  long evaluation() const { return evaluation_; }
+
+private:
+  std::string problem_;
+  long evaluation_;
+};
+
 class History {
 public:
-  /// Opens (and cleans, see above) an existing history or creates one. `study_json` is stored
-  /// for reference when the file is created.
+  /// Opens an existing history or starts a new one (nothing is written until the first append).
+  /// `study_json` is stored for reference in a new file. A damaged file is moved aside
+  /// (path.damaged-N, said on stderr) and the records before the first damaged one of each
+  /// problem are kept: the evaluations after it are recomputed, and a model that keeps run
+  /// folders reads them back. Throws InputError for a file that is not a calibration history
+  /// (or of a newer format), IoError when it cannot be read.
   History(const std::string& path, const std::string& study_json);
 
   const std::string& path() const { return path_; }
   /// The recorded evaluations of a problem, in order (empty for a new problem).
   std::vector<EvaluationRecord> records(const std::string& problem) const;
-  /// Appends one evaluation and flushes it to disk. The first append defines the problem.
+  /// Appends one evaluation and makes it durable before returning (IoError if it cannot: then
+  /// the file on disk is the one before this call). The first append defines the problem.
   void append(const std::string& problem, const ProblemShape& shape, const EvaluationRecord& r);
 
 private:
   std::string path_;
-  std::map<std::string, std::vector<EvaluationRecord>> loaded_; // what the file held when opened
-  // Problems run at once append from several threads: one open-append-close at a time.
+  std::string study_json_;
+  std::map<std::string, std::vector<EvaluationRecord>> records_;
+  std::map<std::string, ProblemShape> shapes_;
+  // Problems run at once append from several threads: one rewrite at a time.
   mutable std::mutex mutex_;
 };
 
-/// A history's committed evaluations per problem, read without changing the file (History's
-/// constructor rewrites it): for looking at a calibration while it runs. InputError (naming the
-/// file) if it is missing, not a history or unreadable.
+/// A history's evaluations per problem, read without changing anything (a read-only folder is
+/// fine): for looking at a calibration while it runs. InputError (naming the file) if it is
+/// missing or not a history; HistoryDamaged if it is damaged; IoError if it cannot be read.
 std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::string& path);
 
 } // namespace calidem::calib

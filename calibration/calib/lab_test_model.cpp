@@ -3,6 +3,7 @@
 #include "calibration/calib/sha256.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/spec.hpp"
+#include "dem/io/durable_file.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,21 +20,39 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// What a failed run in `dir` measured before it failed (its failure record and level files).
-ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::json& failure,
-                                     std::size_t levels) {
+/// A failed point's outputs: nothing measured at any level.
+ModelOutputs nothing_measured(std::size_t levels) {
   ModelOutputs out;
   out.sigma_u.assign(levels, std::nan(""));
   out.bulk_density.assign(levels, std::nan(""));
-  const auto finished = std::min(levels, failure.value("levels_finished", std::size_t{0}));
-  for (std::size_t k = 0; k < finished; ++k) {
-    const auto level = lab::ept_level(dir, static_cast<int>(k));
-    out.sigma_u[k] = level.at("sigma_u_kPa").get<double>() * 1e3;
-    out.bulk_density[k] = level.at("bulk_density_kg_m3").get<double>();
-  }
-  const auto& k0 = failure.at("k0_from_loading");
-  if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
   return out;
+}
+
+/// Renames `dir` to dir.damaged-1, -2, ... (the first free name) and returns the new name.
+std::string move_aside(const std::string& dir) {
+  for (int k = 1;; ++k) {
+    const std::string to = dir + ".damaged-" + std::to_string(k);
+    if (fs::exists(to)) continue;
+    dem::io::rename_durably(dir, to);
+    return to;
+  }
+}
+
+/// What a failed run in `dir` measured before it failed (its failure record and level files).
+ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::json& failure,
+                                     std::size_t levels) {
+  return lab::output::reading((fs::path(dir) / "failed.json").string(), [&] {
+    ModelOutputs out = nothing_measured(levels);
+    const auto finished = std::min(levels, failure.value("levels_finished", std::size_t{0}));
+    for (std::size_t k = 0; k < finished; ++k) {
+      const auto level = lab::ept_level(dir, static_cast<int>(k));
+      out.sigma_u[k] = level.at("sigma_u_kPa").get<double>() * 1e3;
+      out.bulk_density[k] = level.at("bulk_density_kg_m3").get<double>();
+    }
+    const auto& k0 = failure.at("k0_from_loading");
+    if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
+    return out;
+  });
 }
 
 } // namespace
@@ -75,7 +94,18 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   keyed.erase("name");
   keyed.erase("threads"); // results are bitwise identical for any thread count
   const std::string dir = (fs::path(folder_) / ("eval_" + sha256_hex(keyed.dump()).substr(0, 16))).string();
-  const lab::TestSpec spec = lab::parse_test_spec(j, "lab model spec");
+  // The study's test spec was checked with a probe point (constructor): what fails here is the
+  // point itself (k2 < k1, a value outside a law's range), which cannot be simulated.
+  const lab::TestSpec spec = [&] {
+    try {
+      lab::TestSpec sp = lab::parse_test_spec(j, "lab model spec");
+      (void)lab::contact_model(sp.scaled().contact);
+      return sp;
+    } catch (const dem::InputError& e) {
+      throw EvaluationFailed(std::string("the point is outside the model's domain: ") + e.what(),
+                             nothing_measured(in.sigma_1.size()));
+    }
+  }();
   std::shared_ptr<std::mutex> folder_lock;
   {
     const std::lock_guard<std::mutex> lock(locks_mutex_);
@@ -86,6 +116,23 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   // Waiting here for another search that computes this spec holds no core; neither does reading
   // back a finished run.
   const std::lock_guard<std::mutex> in_folder(*folder_lock);
+  try {
+    return evaluate_in(dir, spec, in);
+  } catch (const lab::DamagedRunFile& e) {
+    // Damage is not a result: the folder is kept aside and the run made again, which gives the
+    // same result. Damage again (a bug, not the disk) stops the calibration.
+    const std::string aside = move_aside(dir);
+    std::fprintf(stderr, "calidem: %s\n  moved the run folder to %s; running it again\n", e.what(),
+                 aside.c_str());
+    return evaluate_in(dir, spec, in);
+  }
+}
+
+ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSpec& spec,
+                                       const ModelInput& in) const {
+  // A file where the run folder belongs is damage too.
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw lab::DamagedRunFile(dir, "a file where the run folder belongs");
   const bool finished = lab::ept_finished(dir);
   // A run that failed before fails the same way: answered from its record, holding no core.
   if (!finished)
@@ -135,20 +182,25 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   const nlohmann::json summary = [&] {
     try {
       return lab::run_ept(spec, options);
-    } catch (const std::exception& e) {
+    } catch (const dem::SimulationError& e) {
       if (const auto failure = lab::ept_failure(dir))
         throw EvaluationFailed(e.what(), measured_before_failure(dir, *failure, in.sigma_1.size()));
       throw;
     }
   }();
-  ModelOutputs out;
-  for (const auto& level : summary.at("levels")) {
-    out.sigma_u.push_back(level.at("sigma_u_kPa").get<double>() * 1e3);
-    out.bulk_density.push_back(level.at("bulk_density_kg_m3").get<double>());
-  }
-  const auto& k0 = summary.at("k0_from_loading");
-  if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
-  return out;
+  return lab::output::reading(lab::output::summary_path(dir), [&] {
+    ModelOutputs out;
+    for (const auto& level : summary.at("levels")) {
+      out.sigma_u.push_back(level.at("sigma_u_kPa").get<double>() * 1e3);
+      out.bulk_density.push_back(level.at("bulk_density_kg_m3").get<double>());
+    }
+    if (out.sigma_u.size() != in.sigma_1.size())
+      throw lab::DamagedRunFile(lab::output::summary_path(dir),
+                                "holds another number of levels than asked for");
+    const auto& k0 = summary.at("k0_from_loading");
+    if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
+    return out;
+  });
 }
 
 } // namespace calidem::calib

@@ -6,6 +6,7 @@
 // resumes from its DEM checkpoints when the calibration is restarted, and a finished one is
 // read back instead of rerun.
 #include "calibration/calib/model.hpp"
+#include "calibration/lab/spec.hpp"
 
 #include <map>
 #include <memory>
@@ -29,6 +30,9 @@ public:
   nlohmann::json spec_json(const ModelInput& input, std::uint64_t seed) const;
 
 private:
+  /// evaluate() in the run folder `dir`, holding its lock.
+  ModelOutputs evaluate_in(const std::string& dir, const lab::TestSpec& spec, const ModelInput& in) const;
+
   std::string fidelity_;
   nlohmann::json test_spec_;
   int threads_;

@@ -4,6 +4,7 @@
 // EPT (lab_test_model.hpp) and an analytic stand-in for tests and quick studies (standin_model.hpp).
 #include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/parameters.hpp"
+#include "dem/simulation_error.hpp"
 
 #include <cstdint>
 #include <optional>
@@ -35,11 +36,12 @@ struct ModelOutputs {
   std::optional<double> k0;         // 1, at k0_stress, if the model gives it
 };
 
-/// A run that failed, with what it had measured before (NaN where it got no value, no K0 if it
-/// did not reach the K0 stress): a calibration penalises it; a sensitivity study uses what it has.
-struct EvaluationFailed : std::runtime_error {
+/// A simulation that failed, with what it had measured before (NaN where it got no value, no K0
+/// if it did not reach the K0 stress): a calibration penalises it; a sensitivity study uses what
+/// it has. Like every dem::SimulationError it is a result of the point; nothing else is.
+struct EvaluationFailed : dem::SimulationError {
   EvaluationFailed(const std::string& what, ModelOutputs measured)
-      : std::runtime_error(what), partial(std::move(measured)) {}
+      : dem::SimulationError(what), partial(std::move(measured)) {}
   ModelOutputs partial;
 };
 
@@ -47,8 +49,9 @@ class Model {
 public:
   virtual ~Model() = default;
   /// Evaluates at `input` with packing seed `seed`. The same input and seed give the same
-  /// outputs (common random numbers). Failure is an exception (EvaluationFailed when the model
-  /// has partial outputs); the caller records it.
+  /// outputs (common random numbers). A simulation failure is a dem::SimulationError
+  /// (EvaluationFailed when the model has partial outputs), which the caller records; any other
+  /// exception (I/O, damaged files, bugs) is not a result and stops the caller.
   virtual ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const = 0;
   virtual std::string name() const = 0;
   /// Whether evaluate() acquires input.core itself, only once it must compute: a model that can

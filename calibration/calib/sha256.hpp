@@ -1,11 +1,17 @@
 #pragma once
-// SHA-256 (FIPS 180-4) of bytes and of files, for the provenance of reports: a report names the
-// study and data files it was computed from with their hashes, so a changed file is detectable.
-// Written here because no linked Debian library offers it (HDF5, NLopt and Eigen do not).
+// SHA-256 of bytes and of files (OpenSSL's libcrypto): for the provenance of reports (a report
+// names the study and data files it was computed from with their hashes, so a changed file is
+// detectable), for the names of evaluation folders, and for the per-record checksums of the
+// calibration history.
+#include <array>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
 namespace calidem::calib {
+
+/// The 32-byte digest of `bytes`.
+std::array<std::uint8_t, 32> sha256(std::string_view bytes);
 
 /// Lower-case hexadecimal digest of `bytes`.
 std::string sha256_hex(std::string_view bytes);

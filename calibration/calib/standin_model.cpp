@@ -1,5 +1,7 @@
 #include "calibration/calib/standin_model.hpp"
 
+#include "dem/simulation_error.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -19,8 +21,8 @@ double unit_noise(std::uint64_t seed, std::uint64_t index) {
 ModelOutputs StandinModel::evaluate(const ModelInput& in, std::uint64_t seed) const {
   const ContactParameters& p = in.contact;
   if (!(p.k1 > 0) || !(p.k2 >= p.k1))
-    throw std::runtime_error("stand-in model: needs 0 < k1 <= k2, got k1 " + std::to_string(p.k1) + ", k2 " +
-                             std::to_string(p.k2));
+    throw dem::SimulationError("stand-in model: needs 0 < k1 <= k2, got k1 " + std::to_string(p.k1) +
+                               ", k2 " + std::to_string(p.k2));
   const double lambda = p.lambda_p();
   ModelOutputs out;
   std::uint64_t index = 0;

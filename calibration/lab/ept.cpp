@@ -5,15 +5,15 @@
 #include "calibration/lab/provenance.hpp"
 #include "calibration/lab/stage.hpp"
 #include "dem/io/checkpoint.hpp"
+#include "dem/io/durable_file.hpp"
+#include "dem/io/hdf5_file.hpp"
 #include "dem/io/run_record.hpp"
-#include "dem/io/text_file.hpp"
 
 #include <Eigen/Dense>
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -25,14 +25,36 @@ namespace fs = std::filesystem;
 namespace output {
 
 void write_json(const std::string& path, const nlohmann::json& j) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp);
-    o << j.dump(1) << '\n';
-    o.flush();
-    if (!o) throw std::runtime_error(tmp + ": cannot write");
+  dem::io::write_file_atomically(path, j.dump(1) + '\n');
+}
+
+nlohmann::json read_json(const std::string& path) {
+  try {
+    return nlohmann::json::parse(dem::io::read_file(path));
+  } catch (const dem::io::IoError& e) {
+    if (dem::io::is_missing_or_not_a_file(e)) throw DamagedRunFile(path, e.what());
+    throw;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw DamagedRunFile(path, std::string("not valid JSON: ") + e.what());
   }
-  fs::rename(tmp, path);
+}
+
+dem::io::Restored load_checkpoint(const std::string& path, const dem::ContactModel& model,
+                                  nlohmann::json& config) {
+  try {
+    auto r = dem::io::load_checkpoint(path, model);
+    config = nlohmann::json::parse(r.run_config_json);
+    return r;
+  } catch (const dem::io::IoError& e) {
+    if (dem::io::is_missing_or_not_a_file(e)) throw DamagedRunFile(path, e.what());
+    throw;
+  } catch (const dem::io::Hdf5Error& e) {
+    throw DamagedRunFile(path, e.what());
+  } catch (const dem::InputError& e) {
+    throw DamagedRunFile(path, e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw DamagedRunFile(path, e.what());
+  }
 }
 
 std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::string& name,
@@ -55,7 +77,7 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
   // Provenance of the start is kept (not compared): a resumed run may be built from another
   // commit, and each level file names its own.
   if (fs::exists(path)) {
-    const auto theirs = dem::io::read_json_file(path);
+    const auto theirs = read_json(path);
     // The name is a label and the thread count does not change results: neither makes it
     // another configuration.
     const auto identity = [](nlohmann::json s) {
@@ -72,6 +94,7 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
         s["protocol"]["plateau_strain"] = 0.0;
       return s;
     };
+    if (!theirs.is_object()) throw DamagedRunFile(path, "not a JSON object");
     if (theirs.value("test", "") != test ||
         identity(with_added_fields(theirs.value("spec", nlohmann::json()))) != identity(mine["spec"]))
       throw dem::InputError(dir, "holds a run of another configuration (see its config.json); choose another "
@@ -182,7 +205,7 @@ int ept_levels_written(const std::string& dir) {
 
 std::optional<nlohmann::json> ept_failure(const std::string& dir) {
   if (!fs::exists(failure_path(dir))) return std::nullopt;
-  return dem::io::read_json_file(failure_path(dir));
+  return output::read_json(failure_path(dir));
 }
 
 RecordedFailure recorded_failure(const std::string& dir, const nlohmann::json& failure) {
@@ -191,7 +214,7 @@ RecordedFailure recorded_failure(const std::string& dir, const nlohmann::json& f
 }
 
 nlohmann::json ept_level(const std::string& dir, int k) {
-  return dem::io::read_json_file(level_path(dir, k));
+  return output::read_json(level_path(dir, k));
 }
 
 nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
@@ -202,7 +225,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   output::prepare(dir, spec, "ept");
   // A finished run (of this configuration: prepare checked) is read back. Its summary holds
   // every result, and a folder carried to another checkout keeps no checkpoint to rebuild it.
-  if (ept_finished(dir)) return dem::io::read_json_file(output::summary_path(dir));
+  if (ept_finished(dir)) return output::read_json(output::summary_path(dir));
   if (const auto failed = ept_failure(dir)) throw recorded_failure(dir, *failed);
   const auto n = static_cast<int>(run.sigma_1.size());
   const dem::ContactModel model = contact_model(run.contact);
@@ -263,8 +286,10 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     if (!finished) {
       std::optional<Cell> cell;
       if (have > -2) {
-        auto r = dem::io::load_checkpoint(checkpoint_path(dir, have), model);
-        path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+        nlohmann::json config;
+        auto r = output::load_checkpoint(checkpoint_path(dir, have), model, config);
+        path = output::reading(checkpoint_path(dir, have),
+                               [&] { return PathState::from_json(config.at("path")); });
         cell.emplace(run, std::move(r.world));
         time_step = cell->world().time_step();
         runner.report(*cell, "resume", "from " + checkpoint_path(dir, have));
@@ -307,14 +332,13 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
         run_branch(k, *cell, path);
       }
     } else {
-      auto r = dem::io::load_checkpoint(checkpoint_path(dir, n - 1), model);
-      path = PathState::from_json(nlohmann::json::parse(r.run_config_json).at("path"));
+      nlohmann::json config;
+      auto r = output::load_checkpoint(checkpoint_path(dir, n - 1), model, config);
+      path = output::reading(checkpoint_path(dir, n - 1),
+                             [&] { return PathState::from_json(config.at("path")); });
       time_step = r.world.time_step();
     }
-  } catch (const StageFailed& e) {
-    record_failure(e);
-    throw;
-  } catch (const dem::InputError& e) {
+  } catch (const dem::SimulationError& e) {
     record_failure(e);
     throw;
   }
@@ -324,11 +348,14 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
   // Summary: the flow function and its linear fit, densities, costs.
   std::vector<double> s1, su;
   StageCost cost;
-  for (const auto& l : levels) {
-    s1.push_back(l.at("sigma_1_kPa"));
-    su.push_back(l.at("sigma_u_kPa"));
-    cost.add(l.at("stages"));
-  }
+  for (int k = 0; k < n; ++k)
+    output::reading(level_path(dir, k), [&] {
+      const auto& l = levels[static_cast<std::size_t>(k)];
+      s1.push_back(l.at("sigma_1_kPa"));
+      su.push_back(l.at("sigma_u_kPa"));
+      cost.add(l.at("stages"));
+      return 0;
+    });
   cost.add(path.stages);
   const LinearFit fit = fit_line(s1, su);
   // Every commit that built a part of this result (more than one if it was resumed).
@@ -337,8 +364,8 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
     const auto c = p.value("git_commit", std::string("unknown"));
     if (std::find(commits.begin(), commits.end(), c) == commits.end()) commits.push_back(c);
   };
-  note_commit(dem::io::read_json_file((fs::path(dir) / "config.json").string())
-                  .value("started", nlohmann::json::object()));
+  note_commit(
+      output::read_json((fs::path(dir) / "config.json").string()).value("started", nlohmann::json::object()));
   for (const auto& l : levels) note_commit(l.value("provenance", nlohmann::json::object()));
   const nlohmann::json k0 = k0_on_loading(path.loading, run.k0_stress);
   nlohmann::json summary = {

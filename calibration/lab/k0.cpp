@@ -24,8 +24,9 @@ nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options) {
   nlohmann::json stages = nlohmann::json::array();
   std::optional<Cell> cell;
   if (fs::exists(rested)) {
-    auto r = dem::io::load_checkpoint(rested, model);
-    stages = nlohmann::json::parse(r.run_config_json).at("stages");
+    nlohmann::json config;
+    auto r = output::load_checkpoint(rested, model, config);
+    stages = output::reading(rested, [&] { return config.at("stages"); });
     cell.emplace(run, std::move(r.world));
     runner.report(*cell, "resume", "from " + rested);
   } else {

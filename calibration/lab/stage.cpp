@@ -1,9 +1,6 @@
 #include "calibration/lab/stage.hpp"
 
-#include "dem/io/hdf5_file.hpp"
-
 #include <cstdio>
-#include <new>
 #include <sstream>
 #include <stdexcept>
 
@@ -70,7 +67,7 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
           s << "the kinetic energy (" << e << " J/kg) exploded past " << protocol_.max_specific_energy
             << " J/kg: the time step is too large for the contact stiffness, or bodies started inside each "
                "other";
-          throw std::runtime_error(s.str());
+          throw fail(s.str());
         }
         const auto now = clock::now();
         if (!quiet_ && std::chrono::duration<double>(now - last_print).count() >= every_) {
@@ -87,16 +84,10 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
         }
       }
     }
-  } catch (const dem::InputError&) {
-    throw;
-  } catch (const dem::io::Hdf5Error&) {
-    throw;
-  } catch (const std::bad_alloc&) {
-    throw;
   } catch (const StageFailed&) {
     throw;
-  } catch (const std::exception& e) {
-    throw fail(e.what());
+  } catch (const dem::SimulationError& e) {
+    throw fail(e.what()); // the kernel's failure, named with the stage
   }
   log.end_time = w.time();
   if (record_) record_->snapshot(w);

@@ -4,6 +4,7 @@
 // stage, the simulated time and the likely cause. Each stage is logged with its duration.
 #include "calibration/lab/cell.hpp"
 #include "dem/io/run_record.hpp"
+#include "dem/simulation_error.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -16,10 +17,10 @@
 namespace calidem::lab {
 
 /// A stage that could not reach its end (time limit, exploding kinetic energy, a contact deeper
-/// than the kernel allows). It follows from the configuration, so a rerun fails the same way;
-/// I/O and memory errors are not stage failures.
-struct StageFailed : std::runtime_error {
-  using std::runtime_error::runtime_error;
+/// than the kernel allows): a simulation failure named with its stage and time. I/O and memory
+/// errors are not stage failures and pass through unchanged.
+struct StageFailed : dem::SimulationError {
+  using dem::SimulationError::SimulationError;
 };
 
 struct StageLog {

@@ -1,5 +1,7 @@
 #include "dem/io/checkpoint.hpp"
 
+#include "dem/io/durable_file.hpp"
+
 #include "dem/input_error.hpp"
 #include "dem/io/hdf5_file.hpp"
 
@@ -221,9 +223,9 @@ Wall read_wall(const Reader& r, const Hdf5Group& g) {
   return w;
 }
 
-void write_file(const WorldState& s, const std::string& path, std::string_view run_config_json,
-                std::string_view rng_state) {
-  Hdf5File file = Hdf5File::create(path, true);
+std::string file_image(const WorldState& s, const std::string& path, std::string_view run_config_json,
+                       std::string_view rng_state) {
+  Hdf5File file = Hdf5File::create_in_memory(path);
   Hdf5Group root = file.root();
   root.set_attribute("format", checkpoint_format);
   root.set_attribute("format_version", static_cast<double>(checkpoint_format_version));
@@ -292,8 +294,7 @@ void write_file(const WorldState& s, const std::string& path, std::string_view r
   write_indices(contacts, "wall_contacts", h.wall_contacts, 2);
   contacts.write_dataset<double>("wall_values", h.wall_values, nv);
 
-  file.flush();
-  file.close();
+  return file.image();
 }
 
 WorldState read_state(const Reader& r, const Hdf5Group& root) {
@@ -368,15 +369,13 @@ WorldState read_state(const Reader& r, const Hdf5Group& root) {
 
 void save_checkpoint(const World& w, const std::string& path, std::string_view run_config_json,
                      std::string_view rng_state) {
-  const std::string tmp = path + ".tmp";
-  write_file(w.state(), tmp, run_config_json, rng_state);
-  // Only a complete, closed file takes the checkpoint's name.
-  std::filesystem::rename(tmp, path);
+  // Built in memory, then written whole: a full disk or a kill leaves the previous checkpoint.
+  write_file_atomically(path, file_image(w.state(), path, run_config_json, rng_state));
 }
 
 Restored load_checkpoint(const std::string& path, ContactModel model) {
   const Reader r(path);
-  const Hdf5File file = Hdf5File::open(path);
+  const Hdf5File file = Hdf5File::open_image(path, read_file(path));
   const Hdf5Group root = file.root();
   if (!root.has_attribute("format") || root.string_attribute("format") != checkpoint_format)
     r.fail("/",

@@ -28,9 +28,9 @@
 // caller passes the law to load_checkpoint. The history's value names are stored, and a file
 // whose names differ from the law's is refused.
 //
-// Safe writing: the file is written to `path + ".tmp"`, flushed and closed, then renamed over
-// `path` (atomic on POSIX file systems), so a run killed at any moment leaves the previous
-// checkpoint intact. A stale ".tmp" left by a killed writer is overwritten by the next save.
+// Safe writing: the file is built in memory and written with write_file_atomically
+// (durable_file.hpp), so a run killed at any moment, or a full disk, leaves the previous
+// checkpoint intact and no temporary file.
 //
 // One thread only: the HDF5 library is the serial build.
 #include "dem/world.hpp"
@@ -44,8 +44,8 @@ inline constexpr std::string_view checkpoint_format = "calidem-checkpoint";
 inline constexpr int checkpoint_format_version = 1;
 
 /// Writes the complete state of `w`. run_config_json and rng_state are stored verbatim for the
-/// caller (rng_state: a std::mt19937_64 written with operator<<). Throws Hdf5Error or
-/// std::filesystem::filesystem_error naming the file.
+/// caller (rng_state: a std::mt19937_64 written with operator<<). Throws IoError (full disk, I/O
+/// error) naming the file.
 void save_checkpoint(const World& w, const std::string& path, std::string_view run_config_json = "",
                      std::string_view rng_state = "");
 
@@ -56,8 +56,9 @@ struct Restored {
 };
 
 /// Reads a checkpoint written by save_checkpoint; `model` must be the run's contact model.
-/// A missing, non-HDF5 or truncated file is an Hdf5Error; another format or version, an
-/// inconsistent file or a history of another contact law is an InputError; both name the file.
+/// A file that cannot be read (missing, a folder, an I/O error) is an IoError; a non-HDF5 or
+/// truncated file an Hdf5Error; another format or version, an inconsistent file or a history of
+/// another contact law an InputError; all name the file.
 Restored load_checkpoint(const std::string& path, ContactModel model);
 
 } // namespace dem::io

@@ -2,8 +2,11 @@
 
 #include <hdf5.h>
 
+#include <chrono>
 #include <filesystem>
 #include <limits>
+#include <sstream>
+#include <thread>
 #include <type_traits>
 
 namespace dem::io {
@@ -589,6 +592,15 @@ detail::Id file_access(const std::string& file, bool locking = true) {
   if (!locking) check(H5Pset_file_locking(fapl.get(), false, true), file, "", "cannot turn file locking off");
   return fapl;
 }
+// HDF5 refuses to open a second file of a name it has open (the file on disk, read by someone
+// else in this process, or another image of it): an in-memory file gets a name of its own,
+// unique by thread and clock (one thread cannot make two in the same nanosecond).
+std::string memory_name(const std::string& name) {
+  std::ostringstream s;
+  s << name << " (in memory, thread " << std::this_thread::get_id() << ", "
+    << std::chrono::steady_clock::now().time_since_epoch().count() << ")";
+  return s.str();
+}
 } // namespace
 
 Hdf5File Hdf5File::create(const std::string& path, bool overwrite) {
@@ -613,6 +625,52 @@ Hdf5File Hdf5File::open(const std::string& path, bool writable, Locking locking)
   detail::Id fapl = file_access(path, locking == Locking::on);
   const hid_t f = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl.get());
   return Hdf5File(detail::Id(check(f, path, "", "cannot open the file"), H5Fclose), path);
+}
+
+Hdf5File Hdf5File::create_in_memory(const std::string& name, std::size_t userblock) {
+  Silence quiet;
+  detail::Id fapl = file_access(name);
+  // The lowest format bound gives a version 0 superblock: HDF5 1.10's H5Fget_file_image leaves
+  // the checksum of a version 2 superblock stale in the image of an open file (readers then
+  // refuse it). The objects inside keep the 1.8 features this layer uses (creation order).
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_EARLIEST, H5F_LIBVER_LATEST), name, "",
+        "cannot set a property");
+  // Grows by 1 MiB steps; backing_store false: H5Fclose writes nothing anywhere.
+  check(H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, false), name, "",
+        "cannot set the in-memory driver");
+  detail::Id fcpl = plist_id(check(H5Pcreate(H5P_FILE_CREATE), name, "", "cannot make a property list"));
+  check(H5Pset_link_creation_order(fcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED), name, "",
+        "cannot set a property");
+  if (userblock > 0) check(H5Pset_userblock(fcpl.get(), userblock), name, "", "cannot set the user block");
+  const hid_t f = H5Fcreate(memory_name(name).c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+  return Hdf5File(detail::Id(check(f, name, "", "cannot create the file in memory"), H5Fclose), name);
+}
+
+Hdf5File Hdf5File::open_image(const std::string& name, std::string_view bytes) {
+  Silence quiet;
+  // Without the signature at 0 or after a user block, it is not worth handing to HDF5.
+  static constexpr std::string_view signature("\x89HDF\r\n\x1a\n", 8);
+  bool found = false;
+  for (std::size_t at = 0; at + 8 <= bytes.size() && at <= 4096 && !found; at = at ? 2 * at : 512)
+    found = bytes.substr(at, 8) == signature;
+  if (!found) throw Hdf5Error(name, "", "is not an HDF5 file");
+  detail::Id fapl = file_access(name);
+  check(H5Pset_fapl_core(fapl.get(), bytes.size(), false), name, "", "cannot set the in-memory driver");
+  // HDF5 copies the image (no callbacks set), so `bytes` need not outlive the file.
+  check(H5Pset_file_image(fapl.get(), const_cast<char*>(bytes.data()), bytes.size()), name, "",
+        "cannot hand the image to HDF5");
+  const hid_t f = H5Fopen(memory_name(name).c_str(), H5F_ACC_RDONLY, fapl.get());
+  return Hdf5File(detail::Id(check(f, name, "", "cannot open the file"), H5Fclose), name);
+}
+
+std::string Hdf5File::image() {
+  flush();
+  Silence quiet;
+  const ssize_t n = H5Fget_file_image(id_.get(), nullptr, 0);
+  if (n < 0) fail(path_, "", "cannot get the file image");
+  std::string out(static_cast<std::size_t>(n), '\0');
+  if (H5Fget_file_image(id_.get(), out.data(), out.size()) != n) fail(path_, "", "cannot get the file image");
+  return out;
 }
 
 Hdf5Group Hdf5File::root() const {

@@ -160,6 +160,17 @@ public:
   enum class Locking { on, off };
   /// Opens an existing HDF5 file; a missing or non-HDF5 file is an Hdf5Error.
   static Hdf5File open(const std::string& path, bool writable = false, Locking locking = Locking::on);
+  /// A file built in memory only (HDF5's core driver without a backing store): nothing touches
+  /// the disk until the caller writes image() out (durable_file.hpp), so a full disk or a kill
+  /// can never leave a half-written HDF5 file or HDF5 library state behind. `name` labels errors.
+  /// `userblock` bytes (0, or a power of two >= 512) at the start are left to the caller: HDF5
+  /// and every reader skip them.
+  static Hdf5File create_in_memory(const std::string& name, std::size_t userblock = 0);
+  /// Opens the bytes of an HDF5 file (as read_file returns them) read-only, in memory: a damaged
+  /// image is an Hdf5Error, and I/O errors were the reader's, before HDF5 saw anything.
+  static Hdf5File open_image(const std::string& name, std::string_view bytes);
+  /// The bytes of the whole file (after a flush): for a file made by create_in_memory.
+  std::string image();
 
   Hdf5Group root() const;
   Hdf5Group group(const std::string& path) const { return root().open_group(path); }

@@ -43,7 +43,7 @@ public:
   explicit FlakyModel(double max_gamma) : max_gamma_(max_gamma) {}
   calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
     ++calls;
-    if (in.contact.surface_energy > max_gamma_) throw std::runtime_error("simulated blow-up");
+    if (in.contact.surface_energy > max_gamma_) throw dem::SimulationError("simulated blow-up");
     return inner_.evaluate(in, seed);
   }
   std::string name() const override { return "flaky stand-in"; }

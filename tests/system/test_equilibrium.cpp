@@ -2,6 +2,7 @@
 #include "tests/system/world_fixtures.hpp"
 
 #include "dem/input_error.hpp"
+#include "dem/simulation_error.hpp"
 
 #include <doctest/doctest.h>
 
@@ -117,7 +118,7 @@ TEST_CASE("a body placed outside a wall is refused, not integrated into nonsense
   w.add_template(make_sphere(1e-3, 2500));
   w.add_wall(cylinder_wall("mould", {0, 0, 5e-3, -1, 1}, {0.0, 0.0}));
   w.add_body(0, Vec3(5.5e-3, 0, 0)); // centre beyond the cylinder wall
-  CHECK_THROWS_WITH_AS(w.step(), doctest::Contains("outside a wall"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(w.step(), doctest::Contains("outside a wall"), dem::SimulationError);
 }
 
 TEST_CASE("a body leaving the domain stops the run with an error") {
@@ -127,5 +128,5 @@ TEST_CASE("a body leaving the domain stops the run with an error") {
   World w(ContactModel{hertz_mindlin(0.5), {0.5, 0.0}}, s);
   w.add_template(make_sphere(1e-3, 2500));
   w.add_body(0, Vec3::Zero(), Quat::Identity(), Vec3(100.0, 0, 0));
-  CHECK_THROWS_WITH_AS(w.run(100), doctest::Contains("left the domain"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(w.run(100), doctest::Contains("left the domain"), dem::SimulationError);
 }
