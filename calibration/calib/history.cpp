@@ -183,26 +183,53 @@ void create_problem(Hdf5Group& root, const std::string& problem, const ProblemSh
   }
 }
 
-void append_row(Hdf5Group& g, const std::string& problem, std::size_t index, const Row& w) {
-  g.open_dataset("x").append<double>(w.x);
-  g.open_dataset("stage").append<std::int32_t>(std::vector<std::int32_t>{w.stage});
-  g.open_dataset("seed").append<std::int64_t>(std::vector<std::int64_t>{w.seed});
-  g.open_dataset("status").append<std::int32_t>(std::vector<std::int32_t>{w.status});
-  g.open_dataset("misfit").append<double>(std::vector<double>{w.misfit});
-  g.open_dataset("terms").append<double>(w.terms);
-  g.open_dataset("wall_s").append<double>(std::vector<double>{w.wall_s});
-  g.open_dataset("checksum").append<std::int64_t>(checksum(problem, index, w));
-  for (std::size_t m = 0; m < w.moisture.size(); ++m) {
-    Hdf5Group mg = g.open_group("mc_" + std::to_string(m));
-    const auto& row = w.moisture[m];
-    mg.open_dataset("parameters").append<double>(row.parameters);
-    mg.open_dataset("sigma_u_Pa").append<double>(row.sigma_u);
-    mg.open_dataset("bulk_density_kg_m3").append<double>(row.bulk_density);
-    mg.open_dataset("k0").append<double>(std::vector<double>{row.k0});
-    mg.open_dataset("terms").append<double>(row.terms);
+/// Writes all rows of a problem, each dataset in one call (a history is rewritten whole at
+/// every append, so per-row calls would make a long calibration quadratic in HDF5 calls).
+void write_rows(Hdf5Group& g, const std::string& problem, const std::vector<Row>& rows) {
+  std::vector<double> x, misfit, terms, wall;
+  std::vector<std::int32_t> stage, status;
+  std::vector<std::int64_t> seed, sums;
+  const std::size_t n_mc = rows.empty() ? 0 : rows.front().moisture.size();
+  std::vector<std::vector<double>> p(n_mc), su(n_mc), rho(n_mc), k0(n_mc), mterms(n_mc);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& w = rows[i];
+    x.insert(x.end(), w.x.begin(), w.x.end());
+    stage.push_back(w.stage);
+    seed.push_back(w.seed);
+    status.push_back(w.status);
+    misfit.push_back(w.misfit);
+    terms.insert(terms.end(), w.terms.begin(), w.terms.end());
+    wall.push_back(w.wall_s);
+    const auto sum = checksum(problem, i, w);
+    sums.insert(sums.end(), sum.begin(), sum.end());
+    for (std::size_t m = 0; m < n_mc; ++m) {
+      const auto& row = w.moisture[m];
+      p[m].insert(p[m].end(), row.parameters.begin(), row.parameters.end());
+      su[m].insert(su[m].end(), row.sigma_u.begin(), row.sigma_u.end());
+      rho[m].insert(rho[m].end(), row.bulk_density.begin(), row.bulk_density.end());
+      k0[m].push_back(row.k0);
+      mterms[m].insert(mterms[m].end(), row.terms.begin(), row.terms.end());
+    }
+    if (w.status != 0) g.open_group("errors").write_string("e" + std::to_string(i), w.error);
   }
-  if (w.status != 0) g.open_group("errors").write_string("e" + std::to_string(index), w.error);
-  g.set_attribute("committed", static_cast<double>(index + 1));
+  g.open_dataset("x").append<double>(x);
+  g.open_dataset("stage").append<std::int32_t>(stage);
+  g.open_dataset("seed").append<std::int64_t>(seed);
+  g.open_dataset("status").append<std::int32_t>(status);
+  g.open_dataset("misfit").append<double>(misfit);
+  g.open_dataset("terms").append<double>(terms);
+  g.open_dataset("wall_s").append<double>(wall);
+  g.open_dataset("checksum").append<std::int64_t>(sums);
+  for (std::size_t m = 0; m < n_mc; ++m) {
+    Hdf5Group mg = g.open_group("mc_" + std::to_string(m));
+    mg.open_dataset("parameters").append<double>(p[m]);
+    mg.open_dataset("sigma_u_Pa").append<double>(su[m]);
+    mg.open_dataset("bulk_density_kg_m3").append<double>(rho[m]);
+    mg.open_dataset("k0").append<double>(k0[m]);
+    mg.open_dataset("terms").append<double>(mterms[m]);
+  }
+  // Kept for readers of format 1, where it marked the rows of evaluations that had finished.
+  g.set_attribute("committed", static_cast<double>(rows.size()));
 }
 
 // The file ends with a line after the HDF5 image (readers of HDF5 ignore bytes past its end)
@@ -226,7 +253,9 @@ std::string file_image(const std::string& path, const std::string& study_json,
     Hdf5Group g = root.open_group("problems/" + name);
     const auto it = records.find(name);
     if (it == records.end()) continue;
-    for (std::size_t i = 0; i < it->second.size(); ++i) append_row(g, name, i, to_row(it->second[i], shape));
+    std::vector<Row> rows;
+    for (const auto& r : it->second) rows.push_back(to_row(r, shape));
+    write_rows(g, name, rows);
   }
   std::string image = f.image();
   const std::string sum = sha256_hex(image);
