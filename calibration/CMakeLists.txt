@@ -29,20 +29,25 @@ add_library(calidem_calibration
 )
 target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
 
+# The command line: CLI11 (header-only) parses it; each cli/*.cpp registers one subcommand.
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(calidem
   cli/main.cpp
   cli/bench.cpp
   cli/calibrate.cpp
   cli/contact_curve.cpp
   cli/demo.cpp
+  cli/help.cpp
+  cli/import_wpd.cpp
   cli/lab_tests.cpp
   cli/map.cpp
+  cli/options.cpp
   cli/plot.cpp
   cli/report.cpp
   cli/sensitivity.cpp
   cli/status.cpp
 )
-target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings)
+target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings CLI11::CLI11)
 # `calidem plot` finds scripts/plot_report.py in the source tree it was built from.
 target_compile_definitions(calidem PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

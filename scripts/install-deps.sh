@@ -4,7 +4,7 @@
 # histories for them.
 set -euo pipefail
 packages=(build-essential cmake ninja-build git libeigen3-dev libnlopt-cxx-dev libhdf5-dev nlohmann-json3-dev
-          doctest-dev clang-format python3-matplotlib python3-numpy python3-h5py)
+          doctest-dev libcli11-dev clang-format python3-matplotlib python3-numpy python3-h5py)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -3,8 +3,8 @@
 //   Workload A: 20,000 spheres, Hertz-Mindlin (the LIGGGHTS comparison case).
 //   Workload B: 10,000 paired particles (20,000 spheres), EEPA with the seed paper's Table 2.
 // The pour and settle are untimed; only the compression steps are timed.
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "dem/contact/material.hpp"
 #include "dem/insertion.hpp"
 #include "dem/io/checkpoint.hpp"
@@ -17,7 +17,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <omp.h>
+#include <optional>
 #include <string>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -175,14 +177,12 @@ TimedRun timed_compression(Bed settled, std::uint64_t steps) {
 
 } // namespace
 
-/// "1,2" -> {1, 2}; each in [1, 1024].
+/// "1,2" -> {1, 2}: the list was checked when parsed.
 std::vector<int> thread_counts(const std::string& text) {
   const auto v = number_list(text);
-  const auto count = [](double x) { return x >= 1 && x <= 1024 && x == static_cast<int>(x); };
-  if (!v || !std::all_of(v->begin(), v->end(), count))
-    throw dem::InputError("--threads",
-                          "expected a thread count or a comma-separated list (e.g. 1,2), got '" + text + "'");
-  return {v->begin(), v->end()};
+  std::vector<int> out;
+  for (const double x : *v) out.push_back(static_cast<int>(x));
+  return out;
 }
 
 /// What identifies a settled bed: a saved bed is reused only for the same workload.
@@ -211,29 +211,35 @@ Bed settled_bed(const Workload& w, const std::string& path) {
   return bed;
 }
 
-int bench(const Args& args) {
-  const auto a = parse_args(
-      args, {"workload", "steps", "threads", "spheres", "surface-energy", "repeat", "bed", "skin"});
-  const std::string wl = a.get("workload", "A");
-  if (wl != "A" && wl != "B") throw dem::InputError("--workload", "must be A or B");
-  const auto steps = static_cast<std::uint64_t>(a.integer("steps", 40000, 1, 100000000));
-  const std::vector<int> threads = thread_counts(a.get("threads", std::to_string(omp_get_max_threads())));
-  const long repeat = a.integer("repeat", 1, 1, 100);
-  const Workload w{wl[0], static_cast<std::size_t>(a.integer("spheres", 20000, 2, 100000000)),
-                   a.number("surface-energy", 8.0)};
+namespace {
+
+struct BenchOptions {
+  std::string workload = "A";
+  long steps = 40000;
+  std::string threads; // empty: OpenMP's default
+  long spheres = 20000;
+  double surface_energy = 8.0; // J/m^2
+  long repeat = 1;
+  std::string bed;            // empty: pour and settle, not saved
+  std::optional<double> skin; // fraction of the smallest radius; not given: the kernel's default
+};
+
+int run_bench(const BenchOptions& a) {
+  const auto steps = static_cast<std::uint64_t>(a.steps);
+  const std::vector<int> threads =
+      thread_counts(a.threads.empty() ? std::to_string(omp_get_max_threads()) : a.threads);
+  const long repeat = a.repeat;
+  const Workload w{a.workload[0], static_cast<std::size_t>(a.spheres), a.surface_energy};
   // The untimed pour on every core: the settled bed does not depend on the thread count (the
   // kernel is bitwise thread-count independent), and a 320,000-sphere pour takes hours on one.
   omp_set_num_threads(std::max(omp_get_max_threads(), *std::max_element(threads.begin(), threads.end())));
 
-  Bed bed = settled_bed(w, a.get("bed", ""));
+  Bed bed = settled_bed(w, a.bed);
   World& world = bed.world;
   world.set_time_step(table2_time_step);
-  if (a.has("skin")) { // a fraction of the smallest radius; without it the kernel's default
-    const double fraction = a.number("skin", 0);
-    if (!(fraction > 0 && fraction <= 2))
-      throw dem::InputError("--skin", "expected a fraction of the smallest radius in (0, 2]");
+  if (a.skin) {
     const auto& radius = world.spheres().radius;
-    world.set_skin(fraction * *std::min_element(radius.begin(), radius.end()));
+    world.set_skin(*a.skin * *std::min_element(radius.begin(), radius.end()));
   }
   const double skin = world.skin(); // m; read now, the last run takes the bed away
   double top = 0;
@@ -280,6 +286,49 @@ int bench(const Args& args) {
     std::fflush(stdout);
   }
   return 0;
+}
+
+} // namespace
+
+Command add_bench(CLI::App& app) {
+  auto* sub = app.add_subcommand("bench", "kernel benchmark: a dense bed compressed by a platen (untimed "
+                                          "pour and settle, timed compression)");
+  const auto o = std::make_shared<BenchOptions>();
+  sub->add_option("--workload", o->workload, "A: spheres, Hertz-Mindlin; B: paired particles, EEPA (Table 2)")
+      ->type_name("A|B")
+      ->check(one_of({"A", "B"}))
+      ->capture_default_str();
+  sub->add_option("--steps", o->steps, "timed compression steps per run")
+      ->type_name("N")
+      ->transform(integer_in(1, 100000000))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "OpenMP threads; a list times each entry in turn")
+      ->type_name("T[,T...]")
+      ->check(integer_list_in(1, 1024))
+      ->default_str("OpenMP's default ($OMP_NUM_THREADS, else all cores)");
+  sub->add_option("--spheres", o->spheres, "spheres in the bed (the mould scales with N^(1/3))")
+      ->type_name("N")
+      ->transform(integer_in(2, 100000000))
+      ->capture_default_str();
+  sub->add_option("--repeat", o->repeat, "timed runs per thread count (the median is reported)")
+      ->type_name("R")
+      ->transform(integer_in(1, 100))
+      ->capture_default_str();
+  sub->add_option("--surface-energy", o->surface_energy, "EEPA surface energy of workload B")
+      ->type_name("G")
+      ->check(number_in({0, 1000}, "J/m^2"))
+      ->capture_default_str();
+  sub->add_option("--bed", o->bed, "settled bed: read when it holds this workload's, else saved there")
+      ->type_name("FILE")
+      ->check(output_file_path())
+      ->default_str("none (pour and settle every time)");
+  sub->add_option_function<double>(
+         "--skin", [o](const double& f) { o->skin = f; },
+         "neighbour-list skin, a fraction of the smallest radius")
+      ->type_name("F")
+      ->check(number_in({0, 2, true}, ""))
+      ->default_str("the kernel's");
+  return {sub, [o](const Args&) { return run_bench(*o); }};
 }
 
 } // namespace calidem::cli

@@ -5,28 +5,39 @@
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/problems.hpp"
 #include "calibration/calib/status.hpp"
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <string>
 
 namespace calidem::cli {
 
-int calibrate(const Args& args) {
+namespace {
+
+struct CalibrateOptions {
+  std::string study;
+  std::string runs;             // empty: runs/<study>
+  std::string reports;          // empty: reports/<study>
+  long max_evaluations = -1;    // -1: no limit
+  std::optional<bool> progress; // not given: on for the lab model
+  int cores = 0;                // 0: all
+};
+
+int run_calibrate(const CalibrateOptions& a, const Args& args) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"runs", "reports", "max-evaluations", "progress", "cores"});
-  if (a.positional.size() != 1) throw dem::InputError("calidem calibrate", "expects one STUDY.json argument");
-  const calib::Study study = calib::load_study(a.positional[0]);
+  const calib::Study study = calib::load_study(a.study);
   calib::CalibrationOptions o;
-  o.runs_dir = a.get("runs", (fs::path("runs") / study.name).string());
-  o.max_new_evaluations = a.integer("max-evaluations", -1, -1, 1000000000);
-  o.progress = a.integer("progress", study.model == "lab" ? 1 : 0, 0, 1) == 1;
-  o.cores = static_cast<int>(a.integer("cores", 0, 0, 4096));
-  const std::string out = a.get("reports", (fs::path("reports") / study.name).string());
+  o.runs_dir = a.runs.empty() ? (fs::path("runs") / study.name).string() : a.runs;
+  o.max_new_evaluations = a.max_evaluations;
+  o.progress = a.progress.value_or(study.model == "lab");
+  o.cores = a.cores;
+  const std::string out = a.reports.empty() ? (fs::path("reports") / study.name).string() : a.reports;
   const auto model = calib::make_model(study, o.runs_dir,
                                        o.progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
   // A per-moisture parameter is one coordinate per moisture content: say the search's dimension too.
@@ -48,8 +59,8 @@ int calibrate(const Args& args) {
                   st["runs"]["unfinished"].empty()
                       ? ""
                       : " (their evaluation is computed first, each run from its checkpoint if it has one)");
-    std::printf(" (calidem status %s%s%s for more)\n", a.positional[0].c_str(),
-                a.has("runs") ? " --runs " : "", a.has("runs") ? o.runs_dir.c_str() : "");
+    std::printf(" (calidem status %s%s%s for more)\n", a.study.c_str(), a.runs.empty() ? "" : " --runs ",
+                a.runs.empty() ? "" : o.runs_dir.c_str());
   }
   auto r = calib::calibrate(study, *model, o);
   if (!r.complete) {
@@ -77,6 +88,38 @@ int calibrate(const Args& args) {
                 m["flow_function_r2"].get<double>());
   }
   return plot_if_available(file, "calibrate");
+}
+
+} // namespace
+
+Command add_calibrate(CLI::App& app) {
+  auto* sub = app.add_subcommand("calibrate",
+                                 "fit contact parameters to lab data (resumable; exit 3 when stopped early)");
+  const auto o = std::make_shared<CalibrateOptions>();
+  sub->add_option("STUDY.json", o->study, "the calibration study")->type_name("FILE")->required();
+  sub->add_option("--runs", o->runs, "run folder: history.h5 and the evaluations' EPT runs")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("runs/<study>");
+  sub->add_option("--reports", o->reports, "folder of report.json and its figures")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("reports/<study>");
+  sub->add_option("--max-evaluations", o->max_evaluations,
+                  "stop after this many new evaluations (exit 3); the same command resumes")
+      ->type_name("N")
+      ->transform(integer_in(0, 1000000000))
+      ->default_str("no limit");
+  sub->add_option_function<bool>(
+         "--progress", [o](const bool& on) { o->progress = on; }, "1: a line per evaluation and EPT level")
+      ->type_name("0|1")
+      ->check(zero_or_one())
+      ->default_str("1 for the lab model, 0 for the stand-in");
+  sub->add_option("--cores", o->cores, "cores for the problems and EPT runs run at once")
+      ->type_name("N")
+      ->transform(integer_in(0, 4096))
+      ->default_str("0 (all)");
+  return {sub, [o](const Args& typed) { return run_calibrate(*o, typed); }};
 }
 
 } // namespace calidem::cli

@@ -1,25 +1,39 @@
 #pragma once
-// Subcommands of the `calidem` program. Each takes its own arguments (without the program
-// and subcommand names) and returns the process exit code; bad input throws dem::InputError.
+// Subcommands of the `calidem` program. Each add_NAME registers its subcommand on the program's
+// CLI11 app, with its positionals and options bound to a typed options struct, and returns the
+// function that runs it once parsed. The run function gets the arguments as typed (for a report's
+// `command` field) and returns the process exit code; bad input throws dem::InputError. main.cpp
+// is the one place where errors are caught and printed.
+#include <functional>
 #include <string>
 #include <vector>
+
+namespace CLI {
+class App;
+}
 
 namespace calidem::cli {
 
 using Args = std::vector<std::string>;
 
-int contact_curve(const Args& args);
-int bench(const Args& args);
-int demo(const Args& args);
-int ept(const Args& args);
-int k0(const Args& args);
-int report(const Args& args);
-int calibrate(const Args& args);
-int status(const Args& args);
-int map(const Args& args);
-int predict(const Args& args);
-int sensitivity(const Args& args);
-int plot(const Args& args);
+struct Command {
+  CLI::App* app = nullptr;                   // the subcommand, owned by the program's app
+  std::function<int(const Args& typed)> run; // after a successful parse
+};
+
+Command add_demo(CLI::App& app);
+Command add_ept(CLI::App& app);
+Command add_k0(CLI::App& app);
+Command add_report(CLI::App& app);
+Command add_plot(CLI::App& app);
+Command add_calibrate(CLI::App& app);
+Command add_status(CLI::App& app);
+Command add_map(CLI::App& app);
+Command add_predict(CLI::App& app);
+Command add_sensitivity(CLI::App& app);
+Command add_contact_curve(CLI::App& app);
+Command add_import_wpd(CLI::App& app);
+Command add_bench(CLI::App& app);
 
 /// The Python interpreter for the figures: $CALIDEM_PYTHON, else /usr/bin/python3 if it exists,
 /// else python3 on PATH.

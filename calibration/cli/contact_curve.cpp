@@ -3,6 +3,7 @@
 // the hysteresis loop a parameter set produces before a calibration is spent on it. The column
 // names are a public contract.
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "dem/contact/contact_geometry.hpp"
 #include "dem/contact/eepa.hpp"
 #include "dem/input_error.hpp"
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -121,16 +123,16 @@ std::vector<double> read_overlaps(const std::string& file) {
   return overlaps;
 }
 
-} // namespace
+struct CurveFiles {
+  std::string params;
+  std::string overlaps;
+};
 
-int contact_curve(const Args& args) {
-  if (args.size() != 2)
-    throw dem::InputError("", "expected 2 arguments, PARAMS.json OVERLAPS.csv, got " +
-                                  std::to_string(args.size()));
-  const CurveInput input = read_params(args[0]);
-  const std::vector<double> overlaps = read_overlaps(args[1]); // all read first: no partial output
-  const dem::EepaNormal model(input.eepa);
+int run_contact_curve(const CurveFiles& files) {
+  const CurveInput input = read_params(files.params);
   const double r1 = input.radii.radius_1, r2 = input.radii.radius_2;
+  const std::vector<double> overlaps = read_overlaps(files.overlaps); // all read first: no partial output
+  const dem::EepaNormal model(input.eepa);
   dem::ContactGeometry g{0, r1, r2, dem::effective(r1, r2), 1.0}; // kg: the EEPA force ignores mass
   dem::EepaHistory history;
   std::printf("overlap,force,plastic_overlap,branch\n");
@@ -145,6 +147,22 @@ int contact_curve(const Args& args) {
   if (std::fflush(stdout) != 0 || std::ferror(stdout))
     throw std::runtime_error("cannot write to standard output");
   return 0;
+}
+
+} // namespace
+
+Command add_contact_curve(CLI::App& app) {
+  auto* sub = app.add_subcommand("contact-curve", "EEPA force along an overlap history (CSV)");
+  const auto files = std::make_shared<CurveFiles>();
+  sub->add_option(
+         "PARAMS.json", files->params,
+         "k1, k2, f0, n, x, surface_energy, radius_1, radius_2 (SI; f0, n, x, surface_energy optional)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("OVERLAPS.csv", files->overlaps, "header 'overlap', then one overlap a line, m")
+      ->type_name("FILE")
+      ->required();
+  return {sub, [files](const Args&) { return run_contact_curve(*files); }};
 }
 
 } // namespace calidem::cli

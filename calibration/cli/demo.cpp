@@ -1,8 +1,8 @@
 // calidem demo: a short demonstration of the kernel until the virtual lab tests exist:
 // paired particles with EEPA (seed paper Table 2, surface energy 8 J/m^2) rain into a
 // cylinder and settle; progress and the final state are printed.
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "dem/contact/material.hpp"
 #include "dem/insertion.hpp"
 #include "dem/settle.hpp"
@@ -10,16 +10,25 @@
 
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <omp.h>
 
 namespace calidem::cli {
 
-int demo(const Args& args) {
+namespace {
+
+struct DemoOptions {
+  long bodies = 1000;
+  double time = 0.5; // s, simulated
+  int threads = 0;   // 0: not given, OpenMP's default
+  long seed = 1;
+};
+
+int run_demo(const DemoOptions& o) {
   using namespace dem;
-  const auto a = parse_args(args, {"bodies", "time", "threads", "seed"});
-  const auto bodies = static_cast<std::size_t>(a.integer("bodies", 1000, 1, 10000000));
-  const double sim_time = a.number("time", 0.5);
-  omp_set_num_threads(static_cast<int>(a.integer("threads", omp_get_max_threads(), 1, 1024)));
+  const auto bodies = static_cast<std::size_t>(o.bodies);
+  const double sim_time = o.time;
+  if (o.threads > 0) omp_set_num_threads(o.threads);
 
   const double radius = 0.85e-3, density = 4150;
   const ElasticMaterial mat{6.13e6, 0.225};
@@ -37,7 +46,7 @@ int demo(const Args& args) {
   const Index tid = world.add_template(make_paired_sphere(radius, 1.5, density));
   world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {0.5, 0.0}));
   world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1, 1}, {0.0, 0.0}));
-  Rng rng(static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1L << 62)));
+  Rng rng(static_cast<std::uint64_t>(o.seed));
   const auto& t = world.templates()[tid];
   const double column = loose_column_height(t, bodies, mould_radius, 0.2);
   for (const auto& pl : random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
@@ -75,6 +84,31 @@ int demo(const Args& args) {
       "at rest the two agree)\n",
       settled ? "settled" : "stopped before settling", world.time(), -world.wall(0).load.force.z(), weight);
   return 0;
+}
+
+} // namespace
+
+Command add_demo(CLI::App& app) {
+  auto* sub = app.add_subcommand("demo", "short settling simulation of paired particles");
+  const auto o = std::make_shared<DemoOptions>();
+  sub->add_option("--bodies", o->bodies, "paired particles rained into the 20 mm cylinder")
+      ->type_name("N")
+      ->transform(integer_in(1, 10000000))
+      ->capture_default_str();
+  // A 1000 s demo is 4e8 steps: far beyond a demonstration, so the bound catches typos.
+  sub->add_option("--time", o->time, "simulated time at most (it stops earlier once settled)")
+      ->type_name("S")
+      ->check(number_in({0, 1000, true}, "s"))
+      ->capture_default_str();
+  sub->add_option("--threads", o->threads, "OpenMP threads")
+      ->type_name("T")
+      ->transform(integer_in(1, 1024))
+      ->default_str("OpenMP's default ($OMP_NUM_THREADS, else all cores)");
+  sub->add_option("--seed", o->seed, "random seed of the particle placement")
+      ->type_name("K")
+      ->transform(integer_in(0, 1L << 62))
+      ->capture_default_str();
+  return {sub, [o](const Args&) { return run_demo(*o); }};
 }
 
 } // namespace calidem::cli

@@ -1,14 +1,15 @@
 // calidem ept / calidem k0: run a virtual lab test from a JSON config. A config with "cases"
 // runs each case (the base config merged with the case's fields, RFC 7386 merge patch) into
 // its own subfolder, so one file describes a study such as the paper's four surface energies.
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/k0.hpp"
 #include "dem/io/text_file.hpp"
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <omp.h>
 
 namespace calidem::cli {
@@ -17,19 +18,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int run_lab_test(const Args& args, const char* test) {
-  const auto a = parse_args(args, {"output", "threads", "quiet", "records", "progress", "case"});
-  if (a.positional.size() != 1)
-    throw dem::InputError(std::string("calidem ") + test, "expects one CONFIG.json argument");
-  const std::string file = a.positional[0];
+struct LabTestOptions {
+  std::string config;
+  std::string output; // empty: runs/<name>
+  std::string only;   // --case; empty: every case
+  int threads = 0;    // 0: the config's
+  bool quiet = false;
+  bool records = true;
+  double progress = 10; // wall seconds between progress lines
+};
+
+int run_lab_test(const LabTestOptions& a, const char* test) {
+  const std::string& file = a.config;
   nlohmann::json j = dem::io::read_json_file(file);
   if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");
   lab::RunOptions o;
-  o.quiet = a.integer("quiet", 0, 0, 1) == 1;
-  o.records = a.integer("records", 1, 0, 1) == 1;
-  o.progress_every_s = a.number("progress", 10);
+  o.quiet = a.quiet;
+  o.records = a.records;
+  o.progress_every_s = a.progress;
   const std::string base_name = j.value("name", fs::path(file).stem().string());
-  const std::string out = a.get("output", (fs::path("runs") / base_name).string());
+  const std::string out = a.output.empty() ? (fs::path("runs") / base_name).string() : a.output;
 
   // One spec per case; a config without cases is one case.
   std::vector<std::pair<lab::TestSpec, std::string>> runs;
@@ -46,10 +54,10 @@ int run_lab_test(const Args& args, const char* test) {
       nlohmann::json merged = base;
       merged.merge_patch(cases[i]);
       auto spec = lab::parse_test_spec(merged, where);
-      if (a.has("case") && a.get("case", "") != spec.name) continue;
+      if (!a.only.empty() && a.only != spec.name) continue;
       runs.emplace_back(spec, (fs::path(out) / spec.name).string());
     }
-    if (runs.empty()) throw dem::InputError("--case", "no case named '" + a.get("case", "") + "' in " + file);
+    if (runs.empty()) throw dem::InputError("--case", "no case named '" + a.only + "' in " + file);
   } else {
     auto spec = lab::parse_test_spec(j, file);
     if (!j.contains("name")) spec.name = base_name;
@@ -57,7 +65,7 @@ int run_lab_test(const Args& args, const char* test) {
   }
   nlohmann::json study = {{"config", file}, {"test", test}, {"cases", nlohmann::json::array()}};
   for (auto& [spec, dir] : runs) {
-    const int threads = a.has("threads") ? static_cast<int>(a.integer("threads", 1, 1, 4096)) : spec.threads;
+    const int threads = a.threads > 0 ? a.threads : spec.threads;
     omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
     o.output_dir = dir;
     std::printf("calidem %s: case '%s' (%s fidelity, %ld paired particles simulated) -> %s\n", test,
@@ -88,13 +96,45 @@ int run_lab_test(const Args& args, const char* test) {
   return 0;
 }
 
+Command add_lab_test(CLI::App& app, const char* test, const std::string& description) {
+  auto* sub = app.add_subcommand(test, description);
+  const auto o = std::make_shared<LabTestOptions>();
+  sub->add_option("CONFIG.json", o->config, "the test configuration (a \"cases\" array runs each case)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("--output", o->output, "run folder (one subfolder per case); resumed when it exists")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("runs/<name>");
+  sub->add_option("--case", o->only, "run only the case of this name")
+      ->type_name("NAME")
+      ->default_str("every case");
+  sub->add_option("--threads", o->threads, "OpenMP threads")
+      ->type_name("T")
+      ->transform(integer_in(1, 4096))
+      ->default_str("the config's \"threads\" (0 there: all cores)");
+  sub->add_option("--quiet", o->quiet, "1: no progress lines")
+      ->type_name("0|1")
+      ->check(zero_or_one())
+      ->default_str("0");
+  sub->add_option("--records", o->records, "0: no HDF5 time series and snapshots")
+      ->type_name("0|1")
+      ->check(zero_or_one())
+      ->default_str("1");
+  sub->add_option("--progress", o->progress, "wall time between progress lines")
+      ->type_name("S")
+      ->check(number_in({0, 86400}, "s"))
+      ->capture_default_str();
+  return {sub, [o, test](const Args&) { return run_lab_test(*o, test); }};
+}
+
 } // namespace
 
-int ept(const Args& args) {
-  return run_lab_test(args, "ept");
+Command add_ept(CLI::App& app) {
+  return add_lab_test(app, "ept", "virtual Edinburgh Powder Tester: flow function, bulk density (resumable)");
 }
-int k0(const Args& args) {
-  return run_lab_test(args, "k0");
+Command add_k0(CLI::App& app) {
+  return add_lab_test(app, "k0", "virtual K0 test (resumable)");
 }
 
 } // namespace calidem::cli

@@ -4,28 +4,34 @@
 #include "calibration/calib/map_fit.hpp"
 #include "calibration/calib/predict.hpp"
 #include "calibration/calib/study.hpp"
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/provenance.hpp"
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 namespace calidem::cli {
 
-int map(const Args& args) {
+namespace {
+
+struct MapOptions {
+  std::string report;
+  std::string output; // empty: map.json beside the report
+};
+
+int run_map(const MapOptions& a, const Args& args) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"output"});
-  if (a.positional.size() != 1) throw dem::InputError("calidem map", "expects one REPORT.json argument");
-  const std::string file = a.positional[0];
+  const std::string& file = a.report;
   const auto report = calib::read_json_file(file);
   const auto m = calib::fit_surface_energy_map(calib::map_points_from_report(report, file));
   nlohmann::json j = m.to_json();
   j["report"] = file;
   j["command"] = command_line("map", args);
   j["provenance"] = lab::provenance();
-  const std::string out = a.get("output", (fs::path(file).parent_path() / "map.json").string());
+  const std::string out = a.output.empty() ? (fs::path(file).parent_path() / "map.json").string() : a.output;
   lab::output::write_json(out, j);
   std::printf("surface energy map from %zu moisture contents, supported on [%g, %g] %% -> %s\n",
               m.points.size(), m.mc_min, m.mc_max, out.c_str());
@@ -35,19 +41,25 @@ int map(const Args& args) {
   return plot_if_available(out, "map");
 }
 
-int predict(const Args& args) {
+struct PredictOptions {
+  std::string map;
+  double mc = 0; // percent, dry basis
+  std::string form = "saturating";
+  bool extrapolate = false;
+  bool simulate = false;
+  std::string sigma1; // kPa list; empty: those of the nearest calibrated moisture content
+  std::string runs;   // empty: runs/<study>
+  std::string output; // empty: standard output only
+};
+
+int run_predict(const PredictOptions& a, const Args& args) {
   namespace fs = std::filesystem;
-  const auto a =
-      parse_args(args, {"map", "mc", "form", "extrapolate", "simulate", "sigma1", "runs", "output"});
-  if (!a.positional.empty()) throw dem::InputError("calidem predict", "takes no positional arguments");
-  if (!a.has("map")) throw dem::InputError("--map", "required: a map.json or a calibration report");
-  if (!a.has("mc")) throw dem::InputError("--mc", "required: the moisture content in percent");
-  const std::string file = a.get("map", "");
+  const std::string& file = a.map;
   const auto source = calib::read_json_file(file);
   const auto m = calib::read_map(source, file);
-  const std::string form = a.get("form", "saturating");
-  const double mc = a.number("mc", 0);
-  const auto p = calib::predict_surface_energy(m, form, mc, a.integer("extrapolate", 0, 0, 1) == 1);
+  const std::string& form = a.form;
+  const double mc = a.mc;
+  const auto p = calib::predict_surface_energy(m, form, mc, a.extrapolate);
   if (p.extrapolated)
     std::fprintf(stderr,
                  "calidem predict: warning: MC %g %% is outside the calibrated range [%g, %g] %%: "
@@ -58,7 +70,7 @@ int predict(const Args& args) {
                       {"form", form},
                       {"extrapolated", p.extrapolated},
                       {"supported_mc_percent", {m.mc_min, m.mc_max}}};
-  if (a.integer("simulate", 0, 0, 1) == 1) {
+  if (a.simulate) {
     // The calibration the map came from: the report itself, or the one a map.json names.
     std::string report_file = file;
     if (source.value("format", std::string()) != "calidem-calibration-report") {
@@ -70,9 +82,10 @@ int predict(const Args& args) {
     }
     const auto report = calib::read_json_file(report_file);
     const std::string study = report.value("study", std::string("study"));
-    const std::string runs = a.get("runs", (fs::path("runs") / study).string());
-    std::vector<double> sigma_1;
-    for (const double kpa : a.numbers("sigma1", 0.1, 1e4)) sigma_1.push_back(kpa * 1e3);
+    const std::string runs = a.runs.empty() ? (fs::path("runs") / study).string() : a.runs;
+    std::vector<double> sigma_1; // Pa; the list was checked when parsed
+    const auto kpa = a.sigma1.empty() ? std::vector<double>{} : number_list(a.sigma1).value();
+    for (const double s : kpa) sigma_1.push_back(s * 1e3);
     std::printf("calidem predict: simulating MC %g %% (surface energy %.4g J/m^2) with the model of %s; run "
                 "folder under %s/evaluations\n",
                 mc, p.surface_energy, report_file.c_str(), runs.c_str());
@@ -84,9 +97,60 @@ int predict(const Args& args) {
   }
   j["command"] = command_line("predict", args);
   j["provenance"] = lab::provenance();
-  if (a.has("output")) lab::output::write_json(a.get("output", ""), j);
+  if (!a.output.empty()) lab::output::write_json(a.output, j);
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
+}
+
+} // namespace
+
+Command add_map(CLI::App& app) {
+  auto* sub = app.add_subcommand("map", "surface energy against moisture content from a calibration report");
+  const auto o = std::make_shared<MapOptions>();
+  sub->add_option("REPORT.json", o->report, "a calibration report")->type_name("FILE")->required();
+  sub->add_option("--output", o->output, "the map file to write")
+      ->type_name("FILE")
+      ->check(output_file_path())
+      ->default_str("map.json beside REPORT.json");
+  return {sub, [o](const Args& typed) { return run_map(*o, typed); }};
+}
+
+Command add_predict(CLI::App& app) {
+  auto* sub =
+      app.add_subcommand("predict", "surface energy at a moisture content and, with --simulate 1, the "
+                                    "flow function the calibrated model predicts there");
+  const auto o = std::make_shared<PredictOptions>();
+  sub->add_option("--map", o->map, "a map.json or a calibration report")->type_name("FILE")->required();
+  sub->add_option("--mc", o->mc, "the moisture content, dry basis")
+      ->type_name("PCT")
+      ->check(number_in({0, 100}, "%"))
+      ->required();
+  sub->add_option("--form", o->form, "the map's form")
+      ->type_name("FORM")
+      ->check(one_of({"saturating", "linear"}))
+      ->capture_default_str();
+  sub->add_option("--extrapolate", o->extrapolate, "1: allow a moisture content outside the calibrated range")
+      ->type_name("0|1")
+      ->check(zero_or_one())
+      ->default_str("0");
+  sub->add_option("--simulate", o->simulate,
+                  "1: also run the EPT with the calibrated model at that surface energy")
+      ->type_name("0|1")
+      ->check(zero_or_one())
+      ->default_str("0");
+  sub->add_option("--sigma1", o->sigma1, "consolidation stresses of the simulated flow function")
+      ->type_name("KPA,...")
+      ->check(number_list_in({0.1, 1e4}, "kPa"))
+      ->default_str("the lab stresses of the nearest calibrated moisture content");
+  sub->add_option("--runs", o->runs, "run folder of the simulation (under DIR/evaluations)")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("runs/<study>");
+  sub->add_option("--output", o->output, "also write the prediction (JSON) to this file")
+      ->type_name("FILE")
+      ->check(output_file_path())
+      ->default_str("standard output only");
+  return {sub, [o](const Args& typed) { return run_predict(*o, typed); }};
 }
 
 } // namespace calidem::cli

@@ -2,13 +2,14 @@
 // (lab-test study, calibration, moisture map or sensitivity), written next to the report by
 // scripts/plot_report.py (matplotlib, h5py for calibration histories). `calidem report`
 // calls the same function at its end when matplotlib is installed.
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 
 #include <cstdio>
 #include <cstdlib>
 #include <fcntl.h>
 #include <filesystem>
+#include <memory>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -94,10 +95,14 @@ int plot_report(const std::string& report_json) {
   return rc;
 }
 
-int plot(const Args& args) {
-  const auto a = parse_args(args, {});
-  if (a.positional.size() != 1) throw dem::InputError("calidem plot", "expects one REPORT.json argument");
-  return plot_report(a.positional[0]);
+Command add_plot(CLI::App& app) {
+  auto* sub = app.add_subcommand("plot", "figures (PNG, SVG) and summary.md of a report, next to it (needs "
+                                         "matplotlib)");
+  const auto report = std::make_shared<std::string>();
+  sub->add_option("REPORT.json", *report, "a study, calibration, map or sensitivity report")
+      ->type_name("FILE")
+      ->required();
+  return {sub, [report](const Args&) { return plot_report(*report); }};
 }
 
 int plot_if_available(const std::string& report_json, const std::string& command) {

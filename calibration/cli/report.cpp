@@ -2,26 +2,33 @@
 // run folders that `calidem ept STUDY.json --output DIR` wrote. Copies each finished case's
 // summary next to the report, so the report folder holds every number it cites, and draws the
 // figures and summary.md (calidem plot) when matplotlib is installed.
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/report/study_report.hpp"
 #include "dem/io/text_file.hpp"
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 namespace calidem::cli {
 
-int report(const Args& args) {
+namespace {
+
+struct ReportOptions {
+  std::string study;
+  std::string runs;   // empty: runs/<name>
+  std::string output; // empty: reports/<name>
+};
+
+int run_report(const ReportOptions& a, const Args& args) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"runs", "output"});
-  if (a.positional.size() != 1) throw dem::InputError("calidem report", "expects one STUDY.json argument");
-  const std::string file = a.positional[0];
+  const std::string& file = a.study;
   const auto study = dem::io::read_json_file(file);
   const std::string name = study.value("name", fs::path(file).stem().string());
-  const std::string runs = a.get("runs", (fs::path("runs") / name).string());
-  const std::string out = a.get("output", (fs::path("reports") / name).string());
+  const std::string runs = a.runs.empty() ? (fs::path("runs") / name).string() : a.runs;
+  const std::string out = a.output.empty() ? (fs::path("reports") / name).string() : a.output;
   auto r = report::study_report(study, file, runs);
   r["command"] = command_line("report", args);
   fs::create_directories(out);
@@ -58,6 +65,27 @@ int report(const Args& args) {
   }
   // The figures and summary.md, when matplotlib is there; the report itself stands without them.
   return plot_if_available((fs::path(out) / "report.json").string(), "report");
+}
+
+} // namespace
+
+Command add_report(CLI::App& app) {
+  auto* sub =
+      app.add_subcommand("report", "report of a lab-test study: flow functions, bulk densities and K0 "
+                                   "against the lab data and reference runs");
+  const auto o = std::make_shared<ReportOptions>();
+  sub->add_option("STUDY.json", o->study, "the lab-test study (the config given to calidem ept)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("--runs", o->runs, "the run folder calidem ept wrote")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("runs/<name>");
+  sub->add_option("--output", o->output, "folder of report.json, the cases' summaries and the figures")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("reports/<name>");
+  return {sub, [o](const Args& typed) { return run_report(*o, typed); }};
 }
 
 } // namespace calidem::cli

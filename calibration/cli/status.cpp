@@ -3,35 +3,64 @@
 // runs.
 #include "calibration/calib/status.hpp"
 #include "calibration/calib/study.hpp"
-#include "calibration/cli/args.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "dem/input_error.hpp"
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 namespace calidem::cli {
 
-int status(const Args& args) {
+namespace {
+
+struct StatusOptions {
+  std::string study;
+  std::string runs; // empty: runs/<study>
+  bool json = false;
+};
+
+int run_status(const StatusOptions& a) {
   namespace fs = std::filesystem;
-  const auto a = parse_args(args, {"runs", "json"});
-  if (a.positional.size() != 1) throw dem::InputError("calidem status", "expects one STUDY.json argument");
-  const std::string file = a.positional[0];
+  const std::string& file = a.study;
   // A sensitivity study is told by its designs; anything else is read as a calibration study.
   const nlohmann::json j = calib::read_json_file(file);
   nlohmann::json st;
   if (j.is_object() && (j.contains("morris") || j.contains("lhs"))) {
     const auto s = calib::parse_sensitivity_study(j, file);
-    st = calib::sensitivity_status(s, a.get("runs", (fs::path("runs") / s.name).string()));
+    st = calib::sensitivity_status(s, a.runs.empty() ? (fs::path("runs") / s.name).string() : a.runs);
   } else {
     const calib::Study study = calib::parse_study(j, file);
-    st = calib::calibration_status(study, a.get("runs", (fs::path("runs") / study.name).string()));
+    st = calib::calibration_status(study, a.runs.empty() ? (fs::path("runs") / study.name).string() : a.runs);
   }
-  if (a.integer("json", 0, 0, 1) == 1)
+  if (a.json)
     std::printf("%s\n", st.dump(2).c_str());
   else
     std::printf("%s", calib::format_status(st).c_str());
   return 0;
+}
+
+} // namespace
+
+Command add_status(CLI::App& app) {
+  auto* sub = app.add_subcommand(
+      "status", "where a calibration stands (evaluations per stage, best so far, unfinished "
+                "EPT runs) or a sensitivity study (design points, EPT runs); safe while it runs");
+  const auto o = std::make_shared<StatusOptions>();
+  sub->add_option("STUDY.json", o->study, "the calibration or sensitivity study")
+      ->type_name("FILE")
+      ->required();
+  // A folder not there yet is a study not started ("none yet"); a file there is a mistake.
+  sub->add_option("--runs", o->runs, "its run folder")
+      ->type_name("DIR")
+      ->check(folder_path())
+      ->default_str("runs/<study>");
+  sub->add_option("--json", o->json, "1: the status as JSON")
+      ->type_name("0|1")
+      ->check(zero_or_one())
+      ->default_str("0");
+  return {sub, [o](const Args&) { return run_status(*o); }};
 }
 
 } // namespace calidem::cli

@@ -4,7 +4,6 @@
 #include "calibration/data/wpd_import.hpp"
 #include "dem/io/text_file.hpp"
 
-#include "calibration/cli/args.hpp"
 #include "dem/input_error.hpp"
 #include "dem/param_fields.hpp"
 
@@ -12,7 +11,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -280,38 +278,22 @@ Json merge_flow_function(const Json& dataset, const WpdFlowFunction& ff, const s
   return out;
 }
 
-int import_wpd_command(const std::vector<std::string>& args) {
-  const auto p = cli::parse_args(args, {"mc", "uncertainty", "dataset", "reference", "output"});
-  if (p.positional.size() != 2)
-    throw InputError("", "expected 2 arguments, DATASET.json FLOW.csv, got " +
-                             std::to_string(p.positional.size()));
-  if (!p.has("mc"))
-    throw InputError("--mc", "required: the moisture content of the curve, percent dry basis");
-  if (!p.has("uncertainty"))
-    throw InputError("--uncertainty", "required: the reading uncertainty of the digitised points, kPa");
-  const double mc = p.number("mc", 0), uncertainty = p.number("uncertainty", 0);
-  if (!(mc >= 0 && mc <= 100)) throw InputError("--mc", "must be in [0, 100] % (dry basis), got " + num(mc));
-  if (!(uncertainty > 0 && std::isfinite(uncertainty)))
-    throw InputError("--uncertainty", "must be > 0 kPa, got " + num(uncertainty));
-  const std::string& dataset_path = p.positional[0];
-  const std::string& csv = p.positional[1];
-  const std::string output = p.get("output", dataset_path);
-
+WpdImportResult import_wpd(const WpdImportRequest& r) {
+  const std::string output = r.output.empty() ? r.lab_data : r.output;
   Json dataset;
   try {
-    dataset = Json::parse(dem::io::read_text_file(dataset_path));
+    dataset = Json::parse(dem::io::read_text_file(r.lab_data));
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(dataset_path, std::string("invalid JSON: ") + e.what());
+    throw InputError(r.lab_data, std::string("invalid JSON: ") + e.what());
   }
-  parse_lab_data(dataset, dataset_path); // never merge into a file that is already wrong
-  const auto ff = import_wpd_flow_function(csv, mc, uncertainty, p.get("dataset", ""));
+  parse_lab_data(dataset, r.lab_data); // never merge into a file that is already wrong
+  const auto ff = import_wpd_flow_function(r.csv, r.mc_percent, r.uncertainty_kPa, r.dataset);
   const std::string reference =
-      p.get("reference", "WebPlotDigitizer: " + filename(csv) + ", dataset '" + ff.dataset + "'");
+      r.reference.empty() ? "WebPlotDigitizer: " + filename(r.csv) + ", dataset '" + ff.dataset + "'"
+                          : r.reference;
   const Json merged = merge_flow_function(dataset, ff, reference, output);
   write_file_atomically(output, format_lab_json(merged));
-  std::printf("added %zu flow-function points at MC %s %% to %s (reference '%s')\n", ff.points.size(),
-              num(mc).c_str(), output.c_str(), reference.c_str());
-  return 0;
+  return {output, reference, ff.points.size()};
 }
 
 } // namespace calidem::data

@@ -58,10 +58,27 @@ WpdFlowFunction import_wpd_flow_function(const std::string& path, double moistur
 nlohmann::ordered_json merge_flow_function(const nlohmann::ordered_json& dataset, const WpdFlowFunction& ff,
                                            const std::string& reference, const std::string& file);
 
-/// `calidem import-wpd DATASET.json FLOW.csv --mc PERCENT --uncertainty KPA [--dataset NAME]
-/// [--reference TEXT] [--output FILE]`: merges a WPD flow function into a lab data file (in place
-/// unless --output is given; the file is replaced only once the merged data validate). Returns
-/// the exit code; bad input throws dem::InputError.
-int import_wpd_command(const std::vector<std::string>& args);
+/// What to import where: `calidem import-wpd DATASET.json FLOW.csv --mc PERCENT --uncertainty KPA
+/// [--dataset NAME] [--reference TEXT] [--output FILE]` (calibration/cli/import_wpd.cpp).
+struct WpdImportRequest {
+  std::string lab_data;       // the lab data file (JSON) merged into
+  std::string csv;            // the WPD CSV
+  double mc_percent = 0;      // percent, dry basis
+  double uncertainty_kPa = 0; // reading uncertainty of every point
+  std::string dataset;        // the WPD dataset; may be empty when the CSV holds one
+  std::string reference;      // empty: "WebPlotDigitizer: FLOW.csv, dataset 'NAME'"
+  std::string output;         // empty: lab_data itself
+};
+
+struct WpdImportResult {
+  std::string output;    // the file written
+  std::string reference; // the curve's reference
+  std::size_t points = 0;
+};
+
+/// Merges a WPD flow function into a lab data file (in place unless `output` is given; the file
+/// is replaced only once the merged data validate, and a lab data file that is already wrong is
+/// not merged into). Bad input throws dem::InputError.
+WpdImportResult import_wpd(const WpdImportRequest& request);
 
 } // namespace calidem::data

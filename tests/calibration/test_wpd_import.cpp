@@ -43,6 +43,21 @@ const MoistureData* at_mc(const LabDataset& d, double mc) {
   return nullptr;
 }
 
+/// import_wpd with the request's fields in order (those left out empty).
+WpdImportResult import_into(const std::string& lab_data, const std::string& csv, double mc,
+                            double uncertainty, const std::string& dataset = "",
+                            const std::string& reference = "", const std::string& output = "") {
+  WpdImportRequest r;
+  r.lab_data = lab_data;
+  r.csv = csv;
+  r.mc_percent = mc;
+  r.uncertainty_kPa = uncertainty;
+  r.dataset = dataset;
+  r.reference = reference;
+  r.output = output;
+  return import_wpd(r);
+}
+
 } // namespace
 
 TEST_CASE("a single WPD dataset, clicked out of order, is sorted by sigma_1 and converted to Pa") {
@@ -162,7 +177,7 @@ TEST_CASE("import-wpd merges a curve into a lab data file and keeps everything e
   const LabDataset before = load_lab_data(data);
 
   // MC 3 % exists (confined strain only): the curve joins that entry.
-  CHECK(import_wpd_command({data, csv, "--mc", "3", "--uncertainty", "0.3", "--dataset", "KPRS 3%"}) == 0);
+  CHECK(import_into(data, csv, 3, 0.3, "KPRS 3%").points == 3);
   const LabDataset after = load_lab_data(data);
   CHECK(after.moisture.size() == before.moisture.size());
   const MoistureData* mc3 = at_mc(after, 3);
@@ -181,15 +196,13 @@ TEST_CASE("import-wpd merges a curve into a lab data file and keeps everything e
   CHECK(read_text(data).find("\"sigma_1_kPa\": [17.9, 37.8, 57.9]") != std::string::npos); // figure's kPa
 
   // The same import again would count the points twice.
-  CHECK_THROWS_WITH_AS(
-      import_wpd_command({data, csv, "--mc", "3", "--uncertainty", "0.3", "--dataset", "KPRS 3%"}),
-      doctest::Contains("already has a curve with reference"), dem::InputError);
+  CHECK_THROWS_WITH_AS(import_into(data, csv, 3, 0.3, "KPRS 3%"),
+                       doctest::Contains("already has a curve with reference"), dem::InputError);
 
   // A new moisture content gets its own entry, in moisture order; --output leaves the input as it was.
   const std::string out = dir.path("kprs_more.json");
   const std::string text_before = read_text(data);
-  CHECK(import_wpd_command({data, csv, "--mc", "2.2", "--uncertainty", "0.2", "--dataset", "KPRS 5%",
-                            "--reference", "thesis Figure 4.12", "--output", out}) == 0);
+  CHECK(import_into(data, csv, 2.2, 0.2, "KPRS 5%", "thesis Figure 4.12", out).output == out);
   CHECK(read_text(data) == text_before);
   const LabDataset more = load_lab_data(out);
   CHECK(more.moisture.size() == before.moisture.size() + 1);
@@ -199,33 +212,27 @@ TEST_CASE("import-wpd merges a curve into a lab data file and keeps everything e
   CHECK(at_mc(more, 2.2)->flow_function.at(0).info.reference == "thesis Figure 4.12");
 
   // A second curve at an MC that has one already (another figure) is kept beside it.
-  CHECK(import_wpd_command({data, csv, "--mc", "4", "--uncertainty", "0.2", "--dataset", "KPRS 5%"}) == 0);
+  CHECK(import_into(data, csv, 4, 0.2, "KPRS 5%").output == data);
   CHECK(at_mc(load_lab_data(data), 4)->flow_function.size() == 2);
 }
 
+// The command line's own checks (--mc range, unknown options, argument count) are tested on the
+// program itself in tests/cli.
 TEST_CASE("import-wpd refuses bad arguments and bad files before writing anything") {
   const TempDir dir;
   const std::string data = dir.path("kprs.json");
   std::filesystem::copy_file(source_path("experiments_data/kprs.json"), data);
   const std::string original = read_text(data);
   const std::string csv = dir.write("one.csv", "17.9,4.4\n37.8,8.0\n");
-  CHECK_THROWS_WITH_AS(import_wpd_command({data, csv, "--uncertainty", "0.2"}),
-                       doctest::Contains("--mc: required"), dem::InputError);
-  CHECK_THROWS_WITH_AS(import_wpd_command({data, csv, "--mc", "3"}),
-                       doctest::Contains("--uncertainty: required"), dem::InputError);
-  CHECK_THROWS_WITH_AS(import_wpd_command({data, csv, "--mc", "300", "--uncertainty", "0.2"}),
-                       doctest::Contains("--mc: must be in [0, 100]"), dem::InputError);
-  CHECK_THROWS_WITH_AS(import_wpd_command({data, "--mc", "3", "--uncertainty", "0.2"}),
-                       doctest::Contains("expected 2 arguments"), dem::InputError);
-  CHECK_THROWS_WITH_AS(
-      import_wpd_command({data, csv, "--mc", "3", "--uncertainty", "0.2", "--colour", "red"}),
-      doctest::Contains("--colour: unknown option"), dem::InputError);
+  CHECK_THROWS_WITH_AS(import_into(data, csv, 300, 0.2),
+                       doctest::Contains("moisture content: must be in [0, 100]"), dem::InputError);
+  CHECK_THROWS_WITH_AS(import_into(data, csv, 3, 0), doctest::Contains("uncertainty: must be > 0 kPa"),
+                       dem::InputError);
   const std::string bad_csv = dir.write("bad.csv", "17.9,4.4\n37.8,x\n");
-  CHECK_THROWS_WITH_AS(import_wpd_command({data, bad_csv, "--mc", "3", "--uncertainty", "0.2"}),
-                       doctest::Contains("bad.csv:2"), dem::InputError);
+  CHECK_THROWS_WITH_AS(import_into(data, bad_csv, 3, 0.2), doctest::Contains("bad.csv:2"), dem::InputError);
   // A data file that is already wrong is not merged into.
   const std::string broken = dir.write("broken.json", "{\"format\": \"calidem-lab-data\"}");
-  CHECK_THROWS_WITH_AS(import_wpd_command({broken, csv, "--mc", "3", "--uncertainty", "0.2"}),
+  CHECK_THROWS_WITH_AS(import_into(broken, csv, 3, 0.2),
                        doctest::Contains("broken.json: format_version: missing required field"),
                        dem::InputError);
   CHECK(read_text(data) == original);
