@@ -92,7 +92,8 @@ std::string_view trim(std::string_view s) {
   return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
 }
 
-std::vector<double> read_overlaps(const std::string& file) {
+/// The overlaps of OVERLAPS.csv, each finite and in [-reach, reach] m.
+std::vector<double> read_overlaps(const std::string& file, double reach) {
   std::istringstream in = open_input(file);
   std::string line;
   std::size_t number = 1;
@@ -117,6 +118,10 @@ std::vector<double> read_overlaps(const std::string& file) {
       throw dem::InputError(where, "expected one overlap in m, got '" + std::string(text) + "'");
     if (!std::isfinite(d))
       throw dem::InputError(where, "overlap must be finite, got '" + std::string(text) + "'");
+    if (std::abs(d) > reach)
+      throw dem::InputError(where, "overlap " + std::string(text) + " m is outside the allowed range " +
+                                       describe({-reach, reach}, "m") +
+                                       " (|overlap| <= radius_1 + radius_2)");
     overlaps.push_back(d);
   }
   if (in.bad()) throw dem::InputError(file, "read error");
@@ -131,7 +136,10 @@ struct CurveFiles {
 int run_contact_curve(const CurveFiles& files) {
   const CurveInput input = read_params(files.params);
   const double r1 = input.radii.radius_1, r2 = input.radii.radius_2;
-  const std::vector<double> overlaps = read_overlaps(files.overlaps); // all read first: no partial output
+  // An overlap of r1 + r2 puts the centres together; no contact reaches past that, and a gap
+  // as wide is far outside the adhesive range. Beyond, the force is meaningless (1e308: inf).
+  const std::vector<double> overlaps =
+      read_overlaps(files.overlaps, r1 + r2); // all read first: no partial output
   const dem::EepaNormal model(input.eepa);
   dem::ContactGeometry g{0, r1, r2, dem::effective(r1, r2), 1.0}; // kg: the EEPA force ignores mass
   dem::EepaHistory history;
@@ -159,7 +167,8 @@ Command add_contact_curve(CLI::App& app) {
          "k1, k2, f0, n, x, surface_energy, radius_1, radius_2 (SI; f0, n, x, surface_energy optional)")
       ->type_name("FILE")
       ->required();
-  sub->add_option("OVERLAPS.csv", files->overlaps, "header 'overlap', then one overlap a line, m")
+  sub->add_option("OVERLAPS.csv", files->overlaps,
+                  "header 'overlap', then one overlap a line, m, |overlap| <= radius_1 + radius_2")
       ->type_name("FILE")
       ->required();
   return {sub, [files](const Args&) { return run_contact_curve(*files); }};

@@ -25,8 +25,15 @@ add_test(NAME cli:contact-curve-bad-line
 add_test(NAME cli:contact-curve-argument-count
          COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DPARAMS=${CLI_DIR}/contact_curve_params.json
                  "-DEXPECT_ERROR=expected 2 arguments" -P ${CLI_DIR}/check_contact_curve.cmake)
+# 1e308 m printed a force of inf: an overlap must put the centres no closer than together.
+add_test(NAME cli:contact-curve-overlap-range
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DPARAMS=${CLI_DIR}/contact_curve_params.json
+                 -DOVERLAPS=${CLI_DIR}/contact_curve_huge_overlap.csv
+                 "-DEXPECT_ERROR=contact_curve_huge_overlap.csv:3: overlap 1e308 m is outside the allowed range,(|overlap| <= radius_1 + radius_2)"
+                 -P ${CLI_DIR}/check_contact_curve.cmake)
 set_tests_properties(cli:contact-curve cli:contact-curve-unknown-key cli:contact-curve-missing-radius
-                     cli:contact-curve-bad-line cli:contact-curve-argument-count PROPERTIES LABELS cli)
+                     cli:contact-curve-bad-line cli:contact-curve-argument-count cli:contact-curve-overlap-range
+                     PROPERTIES LABELS cli)
 
 # Figures and summary.md of a study report (scripts/plot_report.py; needs python3-matplotlib, so
 # these fail, not skip, where it is missing). data/plot_report is a small real report (cases a and
