@@ -35,6 +35,88 @@ set_tests_properties(cli:contact-curve cli:contact-curve-unknown-key cli:contact
                      cli:contact-curve-bad-line cli:contact-curve-argument-count cli:contact-curve-overlap-range
                      PROPERTIES LABELS cli)
 
+# The command line itself (CLI11, calibration/cli/options.hpp): help, option forms, and one error line
+# naming the option and what it accepts, exit status 2.
+function(cli_test name)
+  cmake_parse_arguments(T "" "RC;CWD" "ARGS;OUT;ERR" ${ARGN}) # not PARSE_ARGV: it would escape the ;
+  if(NOT DEFINED T_RC)
+    set(T_RC 0)
+  endif()
+  if(NOT DEFINED T_CWD)
+    set(T_CWD ${CMAKE_CURRENT_BINARY_DIR})
+  endif()
+  add_test(NAME cli:${name}
+           COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> "-DARGS=${T_ARGS}" -DEXPECT_RC=${T_RC}
+                   "-DEXPECT_OUT=${T_OUT}" "-DEXPECT_ERR=${T_ERR}" -DCWD=${T_CWD} -P ${CLI_DIR}/check_command.cmake)
+  set_tests_properties(cli:${name} PROPERTIES LABELS cli)
+endfunction()
+cli_test(help ARGS help
+         OUT "usage: calidem COMMAND;demo ;ept ;k0 ;report ;plot ;calibrate ;status ;map ;predict ;sensitivity ;contact-curve ;import-wpd ;bench ;help ")
+cli_test(help-option ARGS --help OUT "usage: calidem COMMAND;calibrate ")
+cli_test(no-command RC 2 ERR "usage: calidem COMMAND;calibrate ")
+cli_test(unknown-command ARGS calibrat RC 2 ERR "calidem: unknown command 'calibrat'")
+set(calibrate_help "usage: calidem calibrate STUDY.json [OPTIONS];STUDY.json;--runs DIR;--reports DIR;--max-evaluations N;integer in [0, 1000000000];--progress 0|1;--cores N")
+cli_test(help-calibrate ARGS help calibrate OUT "${calibrate_help}")
+cli_test(calibrate-help ARGS calibrate --help OUT "${calibrate_help}")
+cli_test(calibrate-h ARGS calibrate STUDY.json -h OUT "${calibrate_help}")
+cli_test(help-unknown-command ARGS help calibrat RC 2 ERR "calidem help: input error: COMMAND: expected one of demo,")
+# Both option forms, integers written as 2e1 (as before CLI11), a repeated option taking its last value.
+cli_test(option-equals ARGS demo --time=0.001 --bodies=2e1 --threads=1 --seed 3 --seed=4
+         OUT "demo: 20 paired particles;at most 0.00 s of simulated time")
+foreach(bad nan -1 inf 0 1e400)
+  cli_test(demo-time-${bad} ARGS demo --time ${bad} RC 2
+           ERR "calidem demo: input error: --time: expected a number in (0, 1000] s, got '${bad}'")
+endforeach()
+cli_test(demo-time-equals-negative ARGS demo --time=-1 RC 2 ERR "--time: expected a number in (0, 1000] s, got '-1'")
+cli_test(demo-bodies-type ARGS demo --bodies many RC 2
+         ERR "calidem demo: input error: --bodies: expected an integer in [1, 10000000], got 'many'")
+cli_test(demo-bodies-fraction ARGS demo --bodies 1.5 RC 2 ERR "--bodies: expected an integer in [1, 10000000], got '1.5'")
+cli_test(demo-threads-zero ARGS demo --threads 0 RC 2 ERR "--threads: expected an integer in [1, 1024], got '0'")
+cli_test(demo-missing-value ARGS demo --time RC 2 ERR "calidem demo: input error: --time: needs a value (S: number in (0, 1000] s)")
+cli_test(demo-unknown-option ARGS demo --colour red RC 2
+         ERR "calidem demo: input error: --colour: unknown option (allowed: --bodies, --time, --threads, --seed")
+cli_test(demo-extra-argument ARGS demo studies/x.json RC 2 ERR "calidem demo: input error: takes no arguments, got 1")
+cli_test(calibrate-argument-count ARGS calibrate a.json b.json RC 2
+         ERR "calidem calibrate: input error: expected 1 argument, STUDY.json, got 2")
+cli_test(calibrate-max-evaluations-negative ARGS calibrate a.json --max-evaluations -5 RC 2
+         ERR "--max-evaluations: expected an integer in [0, 1000000000], got '-5'")
+cli_test(calibrate-progress-word ARGS calibrate a.json --progress yes RC 2 ERR "--progress: expected 0 or 1, got 'yes'")
+cli_test(ept-quiet-value ARGS ept a.json --quiet 2 RC 2 ERR "calidem ept: input error: --quiet: expected 0 or 1, got '2'")
+cli_test(predict-missing-map ARGS predict --mc 3 RC 2 ERR "calidem predict: input error: --map: required")
+cli_test(predict-form ARGS predict --map m.json --mc 3 --form cubic RC 2
+         ERR "--form: expected one of saturating, linear, got 'cubic'")
+cli_test(predict-sigma1 ARGS predict --map m.json --mc 3 --sigma1 20,,40 RC 2
+         ERR "--sigma1: expected comma-separated numbers, each in [0.1, 10000] kPa, got '20,,40'")
+cli_test(predict-mc-range ARGS predict --map m.json --mc=nan RC 2 ERR "--mc: expected a number in [0, 100] %, got 'nan'")
+cli_test(bench-threads-list ARGS bench --threads 1,0 RC 2
+         ERR "--threads: expected an integer or comma-separated integers, each in [1, 1024], got '1,0'")
+cli_test(bench-workload ARGS bench --workload C RC 2 ERR "--workload: expected one of A, B, got 'C'")
+# A folder option given a regular file: an error naming the path, not "none yet".
+cli_test(status-runs-file ARGS status studies/quickstart_standin.json --runs README.md RC 2 CWD ${PROJECT_SOURCE_DIR}
+         ERR "calidem status: input error: --runs: 'README.md' exists and is not a folder")
+cli_test(calibrate-reports-file ARGS calibrate studies/quickstart_standin.json --reports=README.md RC 2
+         CWD ${PROJECT_SOURCE_DIR} ERR "--reports: 'README.md' exists and is not a folder")
+cli_test(map-output-folder ARGS map report.json --output studies RC 2 CWD ${PROJECT_SOURCE_DIR}
+         ERR "calidem map: input error: --output: 'studies' is a folder, expected a file")
+# import-wpd: its command line (the merge itself is tested in tests/calibration/test_wpd_import.cpp).
+cli_test(import-wpd-mc-range ARGS import-wpd a.json b.csv --mc 300 --uncertainty 0.2 RC 2
+         ERR "calidem import-wpd: input error: --mc: expected a number in [0, 100] %, got '300'")
+cli_test(import-wpd-missing-mc ARGS import-wpd a.json b.csv --uncertainty 0.2 RC 2 ERR "--mc: required")
+cli_test(import-wpd-uncertainty ARGS import-wpd a.json b.csv --mc 3 --uncertainty 0 RC 2
+         ERR "--uncertainty: expected a number in (0, 100000) kPa, got '0'")
+cli_test(import-wpd-argument-count ARGS import-wpd a.json --mc 3 --uncertainty 0.2 RC 2
+         ERR "expected 2 arguments, DATASET.json FLOW.csv, got 1")
+cli_test(import-wpd-unknown-option ARGS import-wpd a.json b.csv --mc 3 --uncertainty 0.2 --colour red RC 2
+         ERR "--colour: unknown option")
+add_test(NAME cli:import-wpd
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${PROJECT_SOURCE_DIR}/experiments_data/kprs.json
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/import-wpd -P ${CLI_DIR}/check_import_wpd.cmake)
+# docs/commands.md is up to date, and each command's help names every option it lists.
+add_test(NAME cli:commands-md-up-to-date
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDOC=${PROJECT_SOURCE_DIR}/docs/commands.md
+                 -P ${CLI_DIR}/check_help.cmake)
+set_tests_properties(cli:import-wpd cli:commands-md-up-to-date PROPERTIES LABELS cli)
+
 # Figures and summary.md of a study report (scripts/plot_report.py; needs python3-matplotlib, so
 # these fail, not skip, where it is missing). data/plot_report is a small real report (cases a and
 # b, b a fidelity check against a) plus a case c that had not finished.
