@@ -3,6 +3,7 @@
 // the hysteresis loop a parameter set produces before a calibration is spent on it. The column
 // names are a public contract.
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/options.hpp"
 #include "dem/contact/contact_geometry.hpp"
 #include "dem/contact/eepa.hpp"
 #include "dem/input_error.hpp"
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -90,7 +92,8 @@ std::string_view trim(std::string_view s) {
   return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
 }
 
-std::vector<double> read_overlaps(const std::string& file) {
+/// The overlaps of OVERLAPS.csv, each finite and in [-reach, reach] m.
+std::vector<double> read_overlaps(const std::string& file, double reach) {
   std::istringstream in = open_input(file);
   std::string line;
   std::size_t number = 1;
@@ -115,22 +118,29 @@ std::vector<double> read_overlaps(const std::string& file) {
       throw dem::InputError(where, "expected one overlap in m, got '" + std::string(text) + "'");
     if (!std::isfinite(d))
       throw dem::InputError(where, "overlap must be finite, got '" + std::string(text) + "'");
+    if (std::abs(d) > reach)
+      throw dem::InputError(where, "overlap " + std::string(text) + " m is outside the allowed range " +
+                                       describe({-reach, reach}, "m") +
+                                       " (|overlap| <= radius_1 + radius_2)");
     overlaps.push_back(d);
   }
   if (in.bad()) throw dem::InputError(file, "read error");
   return overlaps;
 }
 
-} // namespace
+struct CurveFiles {
+  std::string params;
+  std::string overlaps;
+};
 
-int contact_curve(const Args& args) {
-  if (args.size() != 2)
-    throw dem::InputError("", "expected 2 arguments, PARAMS.json OVERLAPS.csv, got " +
-                                  std::to_string(args.size()));
-  const CurveInput input = read_params(args[0]);
-  const std::vector<double> overlaps = read_overlaps(args[1]); // all read first: no partial output
-  const dem::EepaNormal model(input.eepa);
+int run_contact_curve(const CurveFiles& files) {
+  const CurveInput input = read_params(files.params);
   const double r1 = input.radii.radius_1, r2 = input.radii.radius_2;
+  // An overlap of r1 + r2 puts the centres together; no contact reaches past that, and a gap
+  // as wide is far outside the adhesive range. Beyond, the force is meaningless (1e308: inf).
+  const std::vector<double> overlaps =
+      read_overlaps(files.overlaps, r1 + r2); // all read first: no partial output
+  const dem::EepaNormal model(input.eepa);
   dem::ContactGeometry g{0, r1, r2, dem::effective(r1, r2), 1.0}; // kg: the EEPA force ignores mass
   dem::EepaHistory history;
   std::printf("overlap,force,plastic_overlap,branch\n");
@@ -145,6 +155,23 @@ int contact_curve(const Args& args) {
   if (std::fflush(stdout) != 0 || std::ferror(stdout))
     throw std::runtime_error("cannot write to standard output");
   return 0;
+}
+
+} // namespace
+
+Command add_contact_curve(CLI::App& app) {
+  auto* sub = app.add_subcommand("contact-curve", "EEPA force along an overlap history (CSV)");
+  const auto files = std::make_shared<CurveFiles>();
+  sub->add_option(
+         "PARAMS.json", files->params,
+         "k1, k2, f0, n, x, surface_energy, radius_1, radius_2 (SI; f0, n, x, surface_energy optional)")
+      ->type_name("FILE")
+      ->required();
+  sub->add_option("OVERLAPS.csv", files->overlaps,
+                  "header 'overlap', then one overlap a line, m, |overlap| <= radius_1 + radius_2")
+      ->type_name("FILE")
+      ->required();
+  return {sub, [files](const Args&) { return run_contact_curve(*files); }};
 }
 
 } // namespace calidem::cli
