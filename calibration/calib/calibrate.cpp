@@ -210,6 +210,8 @@ public:
     opt.set_min_objective(
         [](unsigned, const double* xs, double*, void* data) -> double {
           auto* c = static_cast<Context*>(data);
+          // NLopt may ask again after a forced stop (DIRECT does): the first cause stands.
+          if (c->cause) throw nlopt::forced_stop();
           try {
             const std::vector<double> v(xs, xs + c->self->shape_.dimension);
             return c->self->evaluate(v, c->stage, c->self->study_.seed).misfit;
@@ -224,6 +226,9 @@ public:
     double f = 0;
     try {
       const nlopt::result res = opt.optimize(x, f);
+      // Whatever NLopt made of the forced stop (DIRECT reports one at its first point as a
+      // normal end), the objective's own exception is the outcome.
+      if (ctx.cause) std::rethrow_exception(ctx.cause);
       switch (res) {
       case nlopt::SUCCESS:
         return "SUCCESS";
@@ -241,6 +246,7 @@ public:
         return "result " + std::to_string(static_cast<int>(res));
       }
     } catch (const nlopt::roundoff_limited&) {
+      if (ctx.cause) std::rethrow_exception(ctx.cause);
       return "ROUNDOFF_LIMITED (the best point found is still used)";
     } catch (const std::exception& e) {
       if (ctx.cause) std::rethrow_exception(ctx.cause);

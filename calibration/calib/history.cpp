@@ -262,14 +262,16 @@ std::string file_image(const std::string& path, const std::string& study_json,
   return image.append(file_sum_tag).append(sum).append("\n");
 }
 
-/// Whether the whole-file checksum holds; `version` 1 files have none.
-bool file_sum_holds(const std::string& bytes, int version) {
-  if (version < 2) return true;
-  if (bytes.size() < file_sum_size) return false;
+/// The whole-file checksum line: absent (format 1, or a flip in its tag), good, or bad.
+enum class FileSum { absent, good, bad };
+FileSum file_sum(const std::string& bytes) {
+  if (bytes.size() < file_sum_size) return FileSum::absent;
   const std::string_view tail = std::string_view(bytes).substr(bytes.size() - file_sum_size);
-  return tail.substr(0, file_sum_tag.size()) == file_sum_tag && tail.back() == '\n' &&
-         tail.substr(file_sum_tag.size(), 64) ==
-             sha256_hex(std::string_view(bytes).substr(0, bytes.size() - file_sum_size));
+  if (tail.substr(0, file_sum_tag.size()) != file_sum_tag) return FileSum::absent;
+  const bool holds =
+      tail.back() == '\n' && tail.substr(file_sum_tag.size(), 64) ==
+                                 sha256_hex(std::string_view(bytes).substr(0, bytes.size() - file_sum_size));
+  return holds ? FileSum::good : FileSum::bad;
 }
 
 // ---- reading ----
@@ -354,9 +356,18 @@ Contents read_contents(const std::string& path, const std::string& bytes) {
   Contents c;
   const auto damaged = [&](const std::string& why) { c.damage.emplace(path, "", -1, why); };
   try {
+    // A changed byte anywhere is damage, found before HDF5 sees any of it: HDF5 is not hardened
+    // against damaged metadata (a failed open can leave library state that hangs at exit).
+    const FileSum sum = file_sum(bytes);
+    const std::string sum_mismatch = "the file's SHA-256 (its last line) does not match its contents";
+    if (sum == FileSum::bad) {
+      damaged(sum_mismatch + "; none of it is used");
+      return c;
+    }
     const Hdf5File f = Hdf5File::open_image(path, bytes);
     const Hdf5Group root = f.root();
-    // Another kind of file is the user's mistake, not damage: it is never moved aside.
+    // Another kind of file, or a newer format, is not damage: it is the user's to sort out, and
+    // is never moved aside.
     if (!root.has_attribute("format") || root.string_attribute("format") != format_name)
       throw dem::InputError(path, "not a calibration history (attribute format is not " +
                                       std::string(format_name) + ")");
@@ -365,10 +376,9 @@ Contents read_contents(const std::string& path, const std::string& bytes) {
       throw dem::InputError(path, "history format version " + dem::format_number(version) +
                                       " is newer than this calidem reads (1 to " +
                                       std::to_string(format_version) + ")");
-    // A changed byte anywhere is damage; the records are still read where they can be, so that
-    // the ones before it are kept and the first bad one is named.
-    if (!file_sum_holds(bytes, static_cast<int>(version)))
-      damaged("the file's SHA-256 (its last line) does not match its contents");
+    // Format 2 without its checksum line (a flip in the line's tag): the HDF5 part is intact,
+    // and the per-record checksums still hold each record to account.
+    if (version >= 2 && sum != FileSum::good) damaged(sum_mismatch);
     c.study_json = root.open_dataset("study").read_string();
     if (version >= 2 && root.string_attribute("study_sha256") != sha256_hex(c.study_json)) {
       damaged("the stored study text does not match its checksum");

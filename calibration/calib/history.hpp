@@ -70,10 +70,11 @@ class History {
 public:
   /// Opens an existing history or starts a new one (nothing is written until the first append).
   /// `study_json` is stored for reference in a new file. A damaged file is moved aside
-  /// (path.damaged-N, said on stderr) and the records before the first damaged one of each
-  /// problem are kept: the evaluations after it are recomputed, and a model that keeps run
-  /// folders reads them back. Throws InputError for a file that is not a calibration history
-  /// (or of a newer format), IoError when it cannot be read.
+  /// (path.damaged-N, said on stderr) and what still checks is kept: nothing when the whole-file
+  /// checksum fails (HDF5 never parses damaged bytes), else the records before the first one
+  /// whose own checksum fails. The evaluations not kept are computed again; a model that keeps
+  /// run folders reads them back. Throws InputError for a file that is not a calibration
+  /// history (or of a newer format), IoError when it cannot be read.
   History(const std::string& path, const std::string& study_json);
 
   const std::string& path() const { return path_; }

@@ -62,8 +62,8 @@ CurveInput read_params(const std::string& file) {
   std::istringstream in = open_input(file);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
+    j = nlohmann::json::parse(in, dem::io::reject_duplicate_keys(file));
+  } catch (const nlohmann::json::parse_error& e) {
     throw dem::InputError(file, std::string("invalid JSON: ") + e.what());
   }
   if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");

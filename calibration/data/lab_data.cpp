@@ -518,8 +518,8 @@ LabDataset load_lab_data(const std::string& path) {
   const std::string text = dem::io::read_text_file(path);
   Json j;
   try {
-    j = Json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
+    j = Json::parse(text, dem::io::reject_duplicate_keys<Json>(path));
+  } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path, std::string("invalid JSON: ") + e.what());
   }
   return parse_lab_data(j, path);

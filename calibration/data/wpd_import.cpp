@@ -2,6 +2,7 @@
 // everything else is rejected with the line number, since a silently misread column would put
 // wrong numbers into a calibration target.
 #include "calibration/data/wpd_import.hpp"
+#include "dem/io/durable_file.hpp"
 #include "dem/io/text_file.hpp"
 
 #include "dem/input_error.hpp"
@@ -75,24 +76,6 @@ std::string lowercase(std::string s) {
 
 std::string filename(const std::string& path) {
   return std::filesystem::path(path).filename().string();
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  // Written beside the target and renamed over it: a failed write never leaves half a data file.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot replace " + path);
-  }
 }
 
 } // namespace
@@ -292,7 +275,7 @@ WpdImportResult import_wpd(const WpdImportRequest& r) {
       r.reference.empty() ? "WebPlotDigitizer: " + filename(r.csv) + ", dataset '" + ff.dataset + "'"
                           : r.reference;
   const Json merged = merge_flow_function(dataset, ff, reference, output);
-  write_file_atomically(output, format_lab_json(merged));
+  dem::io::write_file_atomically(output, format_lab_json(merged));
   return {output, reference, ff.points.size()};
 }
 

@@ -144,9 +144,14 @@ std::string read_text(hid_t stored_type, hid_t space, Read read, const std::stri
                       const std::string& path) {
   if (H5Tget_class(stored_type) != H5T_STRING) fail(file, path, "is not a string");
   if (H5Sget_simple_extent_npoints(space) != 1) fail(file, path, "is not a single string");
+  // HDF5 converts no string between character sets: read in the one it was stored in (h5py
+  // writes ASCII or UTF-8, this layer UTF-8).
+  const H5T_cset_t cset = H5Tget_cset(stored_type);
+  if (cset < 0) fail(file, path, "has no character set");
   if (H5Tis_variable_str(stored_type) > 0) {
     detail::Id t = type_id(check(H5Tcopy(H5T_C_S1), file, path, "cannot make a string type"));
     check(H5Tset_size(t.get(), H5T_VARIABLE), file, path, "cannot make a string type");
+    check(H5Tset_cset(t.get(), cset), file, path, "cannot make a string type");
     char* p = nullptr;
     check(read(t.get(), &p), file, path, "cannot read the string");
     std::string s = p ? p : "";
@@ -155,6 +160,7 @@ std::string read_text(hid_t stored_type, hid_t space, Read read, const std::stri
   }
   const std::size_t size = H5Tget_size(stored_type);
   detail::Id t = string_type(size, file, path);
+  check(H5Tset_cset(t.get(), cset), file, path, "cannot make a string type");
   std::string s(size, '\0');
   check(read(t.get(), s.data()), file, path, "cannot read the string");
   s.erase(s.find_last_not_of('\0') + 1);
