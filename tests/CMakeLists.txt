@@ -46,3 +46,8 @@ add_executable(calidem_lab_tests main.cpp ${lab_sources})
 target_link_libraries(calidem_lab_tests PRIVATE calidem_calibration calidem_warnings doctest::doctest)
 target_compile_definitions(calidem_lab_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(calidem_lab_tests TEST_PREFIX "lab:" ADD_LABELS 0 PROPERTIES LABELS "lab")
+
+# Cost of the crash-safe calibration history (a whole rewrite per append): prints the figures,
+# asserts nothing. Not a test: run it by hand.
+add_executable(calidem_bench_history bench_history.cpp)
+target_link_libraries(calidem_bench_history PRIVATE calidem_calibration calidem_warnings)

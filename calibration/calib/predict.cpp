@@ -1,6 +1,7 @@
 #include "calibration/calib/predict.hpp"
 
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/runs_lock.hpp"
 #include "calibration/calib/study.hpp"
 #include "calibration/lab/ept.hpp"
 #include "dem/input_error.hpp"
@@ -69,6 +70,7 @@ FlowFunctionPrediction simulate_prediction(const json& report, const std::string
   p.sigma_1 = sigma_1.empty() ? nearest->sigma_1 : sigma_1;
   p.k0_stress = nearest->k0_stress;
   p.seed = study.seed;
+  const RunsLock writer(runs_dir, "calidem predict --simulate (" + study.name + ")");
   const auto model = make_model(study, runs_dir, RunProgress::stages);
   ModelInput in{p.parameters, p.sigma_1, p.k0_stress,
                 study.name + "_predict_mc" + dem::format_number(mc_percent)};

@@ -2,6 +2,7 @@
 // correlations of model outputs to contact parameters (calibration/calib/sensitivity_study.hpp);
 // writes reports/<study>/sensitivity.json.
 #include "calibration/calib/lab_test_model.hpp"
+#include "calibration/calib/runs_lock.hpp"
 #include "calibration/calib/sensitivity_study.hpp"
 #include "calibration/calib/standin_model.hpp"
 #include "calibration/cli/commands.hpp"
@@ -32,13 +33,16 @@ int run_sensitivity(const SensitivityOptions& a, const Args& args) {
   // Lab runs last minutes each: by default a line per design point and per finished EPT level.
   const bool progress = a.progress.value_or(s.model == "lab");
   std::unique_ptr<calib::Model> model;
-  if (s.model == "standin")
+  const std::string runs = a.runs.empty() ? (fs::path("runs") / s.name).string() : a.runs;
+  std::optional<calib::RunsLock> writer; // the stand-in writes no run folder
+  if (s.model == "standin") {
     model = std::make_unique<calib::StandinModel>(s.standin_noise);
-  else
+  } else {
+    writer.emplace(runs, command_line("sensitivity", args));
     model = std::make_unique<calib::LabTestModel>(
-        s.fidelity, s.test_spec, s.threads,
-        (fs::path(a.runs.empty() ? (fs::path("runs") / s.name).string() : a.runs) / "evaluations").string(),
-        file + ".test_spec", progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
+        s.fidelity, s.test_spec, s.threads, (fs::path(runs) / "evaluations").string(), file + ".test_spec",
+        progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
+  }
   auto r = calib::run_sensitivity(s, *model, a.cores, progress);
   r["command"] = command_line("sensitivity", args);
   const std::string out = a.reports.empty() ? (fs::path("reports") / s.name).string() : a.reports;
