@@ -1,6 +1,5 @@
 # The calibration layer as a library, so that the tests link exactly what the program runs.
 find_package(NLopt CONFIG REQUIRED)
-find_package(OpenSSL REQUIRED COMPONENTS Crypto) # SHA-256 (calib/sha256.hpp)
 
 add_library(calidem_calibration
   calib/calibrate.cpp
@@ -14,7 +13,6 @@ add_library(calidem_calibration
   calib/sensitivity.cpp
   calib/runs_lock.cpp
   calib/sensitivity_study.cpp
-  calib/sha256.cpp
   calib/standin_model.cpp
   calib/status.cpp
   calib/study.cpp
@@ -29,7 +27,7 @@ add_library(calidem_calibration
   lab/stage.cpp
   report/study_report.cpp
 )
-target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt OpenSSL::Crypto calidem_warnings)
+target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
 
 # The command line: CLI11 (header-only) parses it; each cli/*.cpp registers one subcommand.
 find_package(CLI11 CONFIG REQUIRED)

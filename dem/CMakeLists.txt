@@ -1,3 +1,5 @@
+find_package(OpenSSL REQUIRED COMPONENTS Crypto) # SHA-256 (io/sha256.hpp)
+
 add_library(calidem_dem
   contact/eepa.cpp
   clump.cpp
@@ -6,6 +8,8 @@ add_library(calidem_dem
   io/durable_file.cpp
   io/hdf5_file.cpp
   io/run_record.cpp
+  io/sealed_file.cpp
+  io/sha256.cpp
   io/xdmf.cpp
   neighbor_list.cpp
   settle.cpp
@@ -15,4 +19,4 @@ add_library(calidem_dem
 target_include_directories(calidem_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(calidem_dem PRIVATE CALIDEM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(calidem_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json hdf5::hdf5
-                                  PRIVATE calidem_warnings)
+                                  PRIVATE OpenSSL::Crypto calidem_warnings)

@@ -5,11 +5,11 @@
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/problems.hpp"
 #include "calibration/calib/runs_lock.hpp"
-#include "calibration/calib/sha256.hpp"
 #include "calibration/calib/standin_model.hpp"
 #include "calibration/data/sample_statistics.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/sha256.hpp"
 #include "dem/simulation_error.hpp"
 
 #include <algorithm>
@@ -484,13 +484,13 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     total.k0 += p["misfit_terms"]["k0"].get<double>();
   }
   json data_files = json::array();
-  data_files.push_back({{"path", s.lab_data_file}, {"sha256", sha256_file(s.lab_data_file)}});
+  data_files.push_back({{"path", s.lab_data_file}, {"sha256", dem::io::sha256_file(s.lab_data_file)}});
   result.complete = true;
   result.report = {
       {"format", "calidem-calibration-report"},
       {"format_version", 1},
       {"study", s.name},
-      {"study_file", {{"path", s.file}, {"sha256", sha256_file(s.file)}}},
+      {"study_file", {{"path", s.file}, {"sha256", dem::io::sha256_file(s.file)}}},
       {"data_files", data_files},
       {"model", model.name()},
       {"fidelity", s.model == "lab" ? json(s.fidelity) : json(nullptr)},

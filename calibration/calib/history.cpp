@@ -1,9 +1,10 @@
 #include "calibration/calib/history.hpp"
 
-#include "calibration/calib/sha256.hpp"
 #include "dem/input_error.hpp"
 #include "dem/io/durable_file.hpp"
 #include "dem/io/hdf5_file.hpp"
+#include "dem/io/sealed_file.hpp"
+#include "dem/io/sha256.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -146,7 +147,7 @@ std::string canonical_bytes(const std::string& problem, std::size_t index, const
 
 /// SHA-256 of a record as four int64 (HDF5's appendable datasets are numeric).
 std::vector<std::int64_t> checksum(const std::string& problem, std::size_t index, const Row& w) {
-  const auto digest = sha256(canonical_bytes(problem, index, w));
+  const auto digest = dem::io::sha256(canonical_bytes(problem, index, w));
   std::vector<std::int64_t> out(4);
   std::memcpy(out.data(), digest.data(), digest.size());
   return out;
@@ -232,10 +233,8 @@ void write_rows(Hdf5Group& g, const std::string& problem, const std::vector<Row>
   g.set_attribute("committed", static_cast<double>(rows.size()));
 }
 
-// The file ends with a line after the HDF5 image (readers of HDF5 ignore bytes past its end)
-// holding the SHA-256 of the image: a reader checks the whole file before trusting any of it.
-constexpr std::string_view file_sum_tag = "\ncalidem-history-sha256 ";
-constexpr std::size_t file_sum_size = file_sum_tag.size() + 64 + 1;
+// The file's seal line (dem/io/sealed_file.hpp): the whole file is checked before HDF5 reads any of it.
+constexpr std::string_view seal_tag = "calidem-history-sha256";
 
 /// The whole file, built in memory.
 std::string file_image(const std::string& path, const std::string& study_json,
@@ -246,7 +245,7 @@ std::string file_image(const std::string& path, const std::string& study_json,
   root.set_attribute("format", format_name);
   root.set_attribute("format_version", static_cast<double>(format_version));
   root.write_string("study", study_json);
-  root.set_attribute("study_sha256", sha256_hex(study_json));
+  root.set_attribute("study_sha256", dem::io::sha256_hex(study_json));
   root.create_group("problems");
   for (const auto& [name, shape] : shapes) {
     create_problem(root, name, shape);
@@ -257,21 +256,7 @@ std::string file_image(const std::string& path, const std::string& study_json,
     for (const auto& r : it->second) rows.push_back(to_row(r, shape));
     write_rows(g, name, rows);
   }
-  std::string image = f.image();
-  const std::string sum = sha256_hex(image);
-  return image.append(file_sum_tag).append(sum).append("\n");
-}
-
-/// The whole-file checksum line: absent (format 1, or a flip in its tag), good, or bad.
-enum class FileSum { absent, good, bad };
-FileSum file_sum(const std::string& bytes) {
-  if (bytes.size() < file_sum_size) return FileSum::absent;
-  const std::string_view tail = std::string_view(bytes).substr(bytes.size() - file_sum_size);
-  if (tail.substr(0, file_sum_tag.size()) != file_sum_tag) return FileSum::absent;
-  const bool holds =
-      tail.back() == '\n' && tail.substr(file_sum_tag.size(), 64) ==
-                                 sha256_hex(std::string_view(bytes).substr(0, bytes.size() - file_sum_size));
-  return holds ? FileSum::good : FileSum::bad;
+  return dem::io::seal(f.image(), seal_tag);
 }
 
 // ---- reading ----
@@ -358,9 +343,9 @@ Contents read_contents(const std::string& path, const std::string& bytes) {
   try {
     // A changed byte anywhere is damage, found before HDF5 sees any of it: HDF5 is not hardened
     // against damaged metadata (a failed open can leave library state that hangs at exit).
-    const FileSum sum = file_sum(bytes);
+    const dem::io::Seal sum = dem::io::check_seal(bytes, seal_tag);
     const std::string sum_mismatch = "the file's SHA-256 (its last line) does not match its contents";
-    if (sum == FileSum::bad) {
+    if (sum == dem::io::Seal::bad) {
       damaged(sum_mismatch + "; none of it is used");
       return c;
     }
@@ -378,9 +363,9 @@ Contents read_contents(const std::string& path, const std::string& bytes) {
                                       std::to_string(format_version) + ")");
     // Format 2 without its checksum line (a flip in the line's tag): the HDF5 part is intact,
     // and the per-record checksums still hold each record to account.
-    if (version >= 2 && sum != FileSum::good) damaged(sum_mismatch);
+    if (version >= 2 && sum != dem::io::Seal::good) damaged(sum_mismatch);
     c.study_json = root.open_dataset("study").read_string();
-    if (version >= 2 && root.string_attribute("study_sha256") != sha256_hex(c.study_json)) {
+    if (version >= 2 && root.string_attribute("study_sha256") != dem::io::sha256_hex(c.study_json)) {
       damaged("the stored study text does not match its checksum");
       return c;
     }

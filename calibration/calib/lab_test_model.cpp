@@ -1,9 +1,9 @@
 #include "calibration/calib/lab_test_model.hpp"
 
-#include "calibration/calib/sha256.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/spec.hpp"
 #include "dem/io/durable_file.hpp"
+#include "dem/io/sha256.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -93,7 +93,8 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   nlohmann::json keyed = j;
   keyed.erase("name");
   keyed.erase("threads"); // results are bitwise identical for any thread count
-  const std::string dir = (fs::path(folder_) / ("eval_" + sha256_hex(keyed.dump()).substr(0, 16))).string();
+  const std::string dir =
+      (fs::path(folder_) / ("eval_" + dem::io::sha256_hex(keyed.dump()).substr(0, 16))).string();
   // The study's test spec was checked with a probe point (constructor): what fails here is the
   // point itself (k2 < k1, a value outside a law's range), which cannot be simulated.
   const lab::TestSpec spec = [&] {

@@ -2,9 +2,9 @@
 
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/concurrent.hpp"
-#include "calibration/calib/sha256.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/sha256.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -195,7 +195,7 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   json report = {{"format", "calidem-sensitivity-report"},
                  {"format_version", 1},
                  {"study", s.name},
-                 {"study_file", {{"path", s.file}, {"sha256", sha256_file(s.file)}}},
+                 {"study_file", {{"path", s.file}, {"sha256", dem::io::sha256_file(s.file)}}},
                  {"model", model.name()},
                  {"provenance", lab::provenance()},
                  {"parameters", params},

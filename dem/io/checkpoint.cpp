@@ -1,6 +1,7 @@
 #include "dem/io/checkpoint.hpp"
 
 #include "dem/io/durable_file.hpp"
+#include "dem/io/sealed_file.hpp"
 
 #include "dem/input_error.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -17,6 +18,10 @@
 #endif
 
 namespace dem::io {
+
+namespace {
+constexpr std::string_view seal_tag = "calidem-checkpoint-sha256";
+}
 
 namespace {
 
@@ -370,12 +375,16 @@ WorldState read_state(const Reader& r, const Hdf5Group& root) {
 void save_checkpoint(const World& w, const std::string& path, std::string_view run_config_json,
                      std::string_view rng_state) {
   // Built in memory, then written whole: a full disk or a kill leaves the previous checkpoint.
-  write_file_atomically(path, file_image(w.state(), path, run_config_json, rng_state));
+  write_file_atomically(path, seal(file_image(w.state(), path, run_config_json, rng_state), seal_tag));
 }
 
 Restored load_checkpoint(const std::string& path, ContactModel model) {
   const Reader r(path);
-  const Hdf5File file = Hdf5File::open_image(path, read_file(path));
+  const std::string bytes = read_file(path);
+  // Checked before HDF5 sees a byte of it (sealed_file.hpp); older checkpoints have no seal.
+  if (check_seal(bytes, seal_tag) == Seal::bad)
+    throw Hdf5Error(path, "", "damaged: its SHA-256 (last line) does not match its contents");
+  const Hdf5File file = Hdf5File::open_image(path, bytes);
   const Hdf5Group root = file.root();
   if (!root.has_attribute("format") || root.string_attribute("format") != checkpoint_format)
     r.fail("/",

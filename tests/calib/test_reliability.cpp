@@ -6,9 +6,9 @@
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/history.hpp"
 #include "calibration/calib/runs_lock.hpp"
-#include "calibration/calib/sha256.hpp"
 #include "dem/input_error.hpp"
 #include "dem/io/durable_file.hpp"
+#include "dem/io/sha256.hpp"
 #include "dem/io/text_file.hpp"
 #include "dem/simulation_error.hpp"
 #include "tests/calib/calib_fixtures.hpp"
@@ -197,7 +197,7 @@ TEST_CASE(
   const auto tail = changed.rfind(tag);
   REQUIRE(tail != std::string::npos);
   const std::string body = changed.substr(0, tail);
-  changed = body + tag + calib::sha256_hex(body) + "\n";
+  changed = body + tag + dem::io::sha256_hex(body) + "\n";
   write_bytes(path, changed);
   CHECK_THROWS_WITH_AS(calib::read_history(path), doctest::Contains("problem p, evaluation 2"),
                        calib::HistoryDamaged);

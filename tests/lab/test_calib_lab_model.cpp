@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -218,4 +219,51 @@ TEST_CASE("lab test model: a run cut off earlier computes before a new run that 
   REQUIRE(finished.size() == 2);
   CHECK(finished[0] == "resumed");
   CHECK(model.evaluate(cut_off, 1).sigma_u == whole.sigma_u);
+}
+
+TEST_CASE(
+    "lab test model: a damaged run file is never scored; the folder is moved aside and the run made again") {
+  test::TempDir tmp;
+  const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
+  calib::ModelInput in;
+  in.contact.surface_energy = 8;
+  in.sigma_1 = {15e3, 45e3};
+  in.k0_stress = 30e3;
+  const auto reference = model.evaluate(in, 1);
+  std::string dir;
+  for (const auto& e : std::filesystem::directory_iterator(tmp.path("evals"))) dir = e.path().string();
+  REQUIRE(!dir.empty());
+  const auto same = [&](const calib::ModelOutputs& o) {
+    CHECK(o.sigma_u == reference.sigma_u);
+    CHECK(o.bulk_density == reference.bulk_density);
+    CHECK(o.k0 == reference.k0);
+  };
+  // Each kind of damage in turn: garbage, JSON without the fields, a folder where a file
+  // belongs, a flipped byte in the checkpoint of a run whose summary is gone (empty files and
+  // the other files of the folder: tests/faults/).
+  const auto damage_and_rerun = [&](const std::string& what, auto&& damage) {
+    CAPTURE(what);
+    damage();
+    same(model.evaluate(in, 1));
+    CHECK(std::filesystem::is_directory(dir + ".damaged-1"));
+    std::filesystem::remove_all(dir + ".damaged-1");
+  };
+  damage_and_rerun("garbage summary",
+                   [&] { std::ofstream(dir + "/summary.json", std::ios::trunc) << "{garbage"; });
+  damage_and_rerun("summary without levels",
+                   [&] { std::ofstream(dir + "/summary.json", std::ios::trunc) << "{}"; });
+  damage_and_rerun("level file a folder", [&] {
+    std::filesystem::remove(dir + "/summary.json");
+    std::filesystem::remove(dir + "/level_0.json");
+    std::filesystem::create_directories(dir + "/level_0.json");
+  });
+  damage_and_rerun("flipped checkpoint byte", [&] {
+    std::filesystem::remove(dir + "/summary.json");
+    std::filesystem::remove(dir + "/level_1.json");
+    const std::string ck = dir + "/checkpoints/sigma_1_1.h5";
+    REQUIRE(std::filesystem::exists(ck));
+    std::string bytes = test::read_text(ck);
+    bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 1);
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << bytes;
+  });
 }

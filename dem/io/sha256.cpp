@@ -1,4 +1,4 @@
-#include "calibration/calib/sha256.hpp"
+#include "dem/io/sha256.hpp"
 
 #include "dem/input_error.hpp"
 #include "dem/io/durable_file.hpp"
@@ -8,7 +8,7 @@
 
 #include <openssl/evp.h>
 
-namespace calidem::calib {
+namespace dem::io {
 
 std::array<std::uint8_t, 32> sha256(std::string_view bytes) {
   std::array<std::uint8_t, 32> digest{};
@@ -31,10 +31,10 @@ std::string sha256_hex(std::string_view bytes) {
 
 std::string sha256_file(const std::string& path) {
   try {
-    return sha256_hex(dem::io::read_file(path));
-  } catch (const dem::io::IoError& e) {
-    throw dem::InputError(path, std::string("cannot read the file to hash it: ") + e.what());
+    return sha256_hex(read_file(path));
+  } catch (const IoError& e) {
+    throw InputError(path, std::string("cannot read the file to hash it: ") + e.what());
   }
 }
 
-} // namespace calidem::calib
+} // namespace dem::io
