@@ -6,6 +6,7 @@
 #include "calibration/cli/help.hpp"
 #include "calibration/cli/options.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/hdf5_file.hpp"
 
 #include <cstdio>
 #include <exception>
@@ -92,6 +93,7 @@ int main(int argc, char** argv) {
   // Long runs write their progress to a log file: line buffering shows each line as it happens
   // (a pipe or file would otherwise hold up to a block, lost if the run is killed).
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  dem::io::hdf5_no_cleanup_at_exit(); // no crash at exit after a failed close (full disk)
   CLI::App app{"calidem: calibration of DEM parameters against laboratory tests", "calidem"};
   app.require_subcommand(1); // so that a command's extra argument is never read as another command
   app.set_help_flag();       // calidem --help: handled below, with the command list

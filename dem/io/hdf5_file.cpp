@@ -11,6 +11,10 @@
 
 namespace dem::io {
 
+void hdf5_no_cleanup_at_exit() {
+  H5dont_atexit();
+}
+
 bool hdf5_is_thread_safe() {
   hbool_t safe = 0;
   return H5is_library_threadsafe(&safe) >= 0 && safe;

@@ -31,6 +31,13 @@ private:
   std::string file_, object_;
 };
 
+/// Tells HDF5 not to close what is still open when the process exits. Call first thing in
+/// main(), before any other HDF5 call. Every file of this layer is closed by its owner before
+/// exit; what can be left is a file whose close failed (a full disk), and HDF5 1.10's exit
+/// handler crashes on exactly that file (H5F__close_cb). Without the handler, the kernel closes
+/// its descriptor and the error already reported stands.
+void hdf5_no_cleanup_at_exit();
+
 /// Whether the HDF5 library serialises calls from several threads (Debian's build does): files
 /// may then be written from concurrent simulations, one file per thread.
 bool hdf5_is_thread_safe();
