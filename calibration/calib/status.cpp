@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <map>
 #include <optional>
-#include <thread>
 
 namespace calidem::calib {
 
@@ -20,20 +19,6 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 namespace {
-
-/// The running calibration appends to the history for a few milliseconds per evaluation, and
-/// HDF5 has no journal: a read that meets an append half-done can fail, and is tried again
-/// before the error is believed.
-std::map<std::string, std::vector<EvaluationRecord>> read_history_patiently(const std::string& path) {
-  for (int attempt = 0;; ++attempt) {
-    try {
-      return read_history(path);
-    } catch (const dem::InputError&) {
-      if (attempt == 20) throw;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-  }
-}
 
 /// Seconds since the newest file directly in `dir` (or its checkpoints/) was written. The run may
 /// replace its checkpoint meanwhile: a file gone since the listing is skipped.
@@ -138,7 +123,8 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
   const std::string history = (fs::path(runs_dir) / "history.h5").string();
   const bool exists = fs::exists(history);
   const auto records =
-      exists ? read_history_patiently(history) : std::map<std::string, std::vector<EvaluationRecord>>{};
+      exists ? read_history(history)
+             : std::map<std::string, std::vector<EvaluationRecord>>{}; // a rename: never half-written
   const int global_budget = s.global.algorithm == "none" ? 0 : s.global.max_evaluations;
   // After a global stage, the local stage's first point is the best one so far again: a row,
   // read back, not counted (calibrate.cpp). Without one, the start is a new point and counted.
