@@ -432,6 +432,10 @@ std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::str
 
 History::History(const std::string& path, const std::string& study_json)
     : path_(path), study_json_(study_json) {
+  // What a writer killed between its write and its rename left (the one writer is this one: the
+  // runs folder's lock is held).
+  std::error_code ignored;
+  std::filesystem::remove(path + ".tmp", ignored);
   std::string bytes;
   try {
     bytes = dem::io::read_file(path);

@@ -72,6 +72,11 @@ std::string summary_path(const std::string& dir) {
 
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test) {
   fs::create_directories(fs::path(dir) / "checkpoints");
+  // Files a run killed between a write and its rename left (write_file_atomically): this run is
+  // the folder's one writer.
+  for (const fs::path& d : {fs::path(dir), fs::path(dir) / "checkpoints"})
+    for (const auto& e : fs::directory_iterator(d))
+      if (e.path().extension() == ".tmp") fs::remove(e.path());
   const std::string path = (fs::path(dir) / "config.json").string();
   const nlohmann::json mine = {{"test", test}, {"spec", spec.to_json()}};
   // Provenance of the start is kept (not compared): a resumed run may be built from another

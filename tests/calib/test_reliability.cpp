@@ -225,6 +225,15 @@ TEST_CASE("history: opening and reading never write; a folder where the file bel
   for (const auto& e : std::filesystem::directory_iterator(dir.path("runs")))
     CHECK(e.path().extension() != ".tmp");
 
+  // A writer killed between its write and its rename left a temporary file: the next writer
+  // (the one holding the lock) removes it; readers leave it.
+  dir.write("runs/history.h5.tmp", "half a history");
+  (void)calib::read_history(path);
+  CHECK(std::filesystem::exists(path + ".tmp"));
+  { const calib::History h(path, "{}"); }
+  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK(bytes_of(path) == before);
+
   std::filesystem::create_directories(dir.path("folder/history.h5"));
   CHECK_THROWS_WITH_AS(calib::read_history(dir.path("folder/history.h5")), doctest::Contains("is a folder"),
                        dem::InputError);
