@@ -117,6 +117,27 @@ add_test(NAME cli:commands-md-up-to-date
                  -P ${CLI_DIR}/check_help.cmake)
 set_tests_properties(cli:import-wpd cli:commands-md-up-to-date PROPERTIES LABELS cli)
 
+# The documentation: reports/INDEX.md and its site copy docs/results-index.md are what
+# scripts/report_index.py makes of the committed reports (the diff is printed when not), the
+# README's relative links resolve, and the mkdocs site builds in strict mode (a broken link or a
+# missing page fails; needs Debian mkdocs, so this fails, not skips, where it is missing).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+find_program(MKDOCS mkdocs)
+if(NOT MKDOCS)
+  set(MKDOCS mkdocs) # the test then fails with "not found": run scripts/install-deps.sh
+endif()
+add_test(NAME cli:report-index-up-to-date
+         COMMAND ${Python3_EXECUTABLE} scripts/report_index.py --check
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli:readme-links
+         COMMAND ${Python3_EXECUTABLE} scripts/check_links.py README.md
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME cli:docs-site
+         COMMAND ${MKDOCS} build --strict --quiet --config-file ${PROJECT_SOURCE_DIR}/mkdocs.yml
+                 --site-dir ${CMAKE_CURRENT_BINARY_DIR}/site
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli:report-index-up-to-date cli:readme-links cli:docs-site PROPERTIES LABELS cli)
+
 # Figures and summary.md of a study report (scripts/plot_report.py; needs python3-matplotlib, so
 # these fail, not skip, where it is missing). data/plot_report is a small real report (cases a and
 # b, b a fidelity check against a) plus a case c that had not finished.
