@@ -1,10 +1,9 @@
 #include "calibration/calib/runs_lock.hpp"
 
+#include "calibration/lab/provenance.hpp"
 #include "dem/io/durable_file.hpp"
 
 #include <cerrno>
-#include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <string_view>
 #include <system_error>
@@ -19,20 +18,6 @@ namespace {
 
 bool cannot_write(int error) {
   return error == EROFS || error == EACCES || error == EPERM;
-}
-
-std::string host_name() {
-  char buf[256] = {};
-  return ::gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown host");
-}
-
-std::string utc_now() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 } // namespace
@@ -66,8 +51,10 @@ RunsLock::RunsLock(const std::string& dir, const std::string& command) {
                          "); wait for it to finish, or give this run another --runs folder");
   }
   fd_ = fd;
-  const std::string me = "PID " + std::to_string(::getpid()) + " on " + host_name() + ", since " + utc_now() +
-                         ": " + command + "\n";
+  const nlohmann::json who = lab::provenance();
+  const std::string me = "PID " + std::to_string(::getpid()) + " on " +
+                         who.at("hostname").get<std::string>() + ", since " +
+                         who.at("time_utc").get<std::string>() + ": " + command + "\n";
   // Who holds it, for the message above; the lock itself is the flock, not this text.
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size())) {
     const int error = errno;
