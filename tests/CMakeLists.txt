@@ -18,6 +18,10 @@ doctest_discover_tests(calidem_system_tests TEST_PREFIX "system:" ADD_LABELS 0 P
 # Command-line contracts: the program itself, run as a user would.
 add_subdirectory(cli)
 
+# The guarantees of issue 26 under kills, I/O errors, a full disk, damaged files and a second
+# writer (python3, strace): minutes, labelled "faults".
+add_subdirectory(faults)
+
 # Calibration layer (lab data loading and validation, importers, lab-test specs and study reports,
 # and a 40-particle EPT that runs every stage): fast, so labelled "unit" and also run under the
 # sanitizers. The tests read the shipped experiments_data/ files from the source tree.
