@@ -15,11 +15,13 @@ set(FAULTS_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
 set(STANDIN_REF ${FAULTS_WORK}/reference-standin)
 set(QUICKSTART_REF ${FAULTS_WORK}/reference-quickstart)
 
-# faults_test(NAME SCRIPT [REFS folder...] [COST seconds] [PROPERTIES ...])
+# faults_test(NAME SCRIPT [REFS folder...] [COST seconds] [PROPERTIES ...]); python3 -B: no
+# __pycache__ in the source tree.
 function(faults_test name script)
   cmake_parse_arguments(T "" "COST" "REFS;PROPERTIES" ${ARGN})
   add_test(NAME faults:${name}
-           COMMAND ${Python3_EXECUTABLE} ${FAULTS_DIR}/${script} $<TARGET_FILE:calidem> ${FAULTS_WORK}/${name} ${T_REFS}
+           COMMAND ${Python3_EXECUTABLE} -B ${FAULTS_DIR}/${script} $<TARGET_FILE:calidem> ${FAULTS_WORK}/${name}
+                   ${T_REFS}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   if(NOT T_COST)
     set(T_COST 10)
@@ -31,7 +33,7 @@ endfunction()
 # A finding that a test records beside its own verdict (WORK/NAME/FILE), reported by a test of its
 # own so that the first still says whether the rest held: must be empty.
 function(faults_finding name of file)
-  add_test(NAME faults:${name} COMMAND ${Python3_EXECUTABLE} ${FAULTS_DIR}/expect_empty.py
+  add_test(NAME faults:${name} COMMAND ${Python3_EXECUTABLE} -B ${FAULTS_DIR}/expect_empty.py
                                        ${FAULTS_WORK}/${of}/${file} ${name})
   set_tests_properties(faults:${name} PROPERTIES LABELS faults DEPENDS faults:${of} COST 0)
 endfunction()
