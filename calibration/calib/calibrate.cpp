@@ -9,6 +9,7 @@
 #include "calibration/data/sample_statistics.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
+#include "dem/io/durable_file.hpp"
 #include "dem/io/sha256.hpp"
 #include "dem/simulation_error.hpp"
 
@@ -149,7 +150,16 @@ public:
       r.misfit = study_.failure_penalty;
     }
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    history_.append(problem_.name, shape_, r);
+    try {
+      history_.append(problem_.name, shape_, r);
+    } catch (const dem::io::IoError& e) {
+      budget_.stop();
+      std::fprintf(stderr, "  %s #%zu: stopped, %s (rerun the same command once the cause is removed)\n",
+                   problem_.name.c_str(), index,
+                   e.replaced() ? "the evaluation is in the history, whose last rename may not be durable"
+                                : "nothing recorded for it");
+      throw;
+    }
     ++computed_;
     if (progress_)
       std::printf("  %s #%zu (%s, seed %llu): %s; misfit %.6g%s  [%.1f s]\n", problem_.name.c_str(), index,

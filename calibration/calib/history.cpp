@@ -364,11 +364,12 @@ Contents read_contents(const std::string& path, const std::string& bytes) {
     // Format 2 without its checksum line (a flip in the line's tag): the HDF5 part is intact,
     // and the per-record checksums still hold each record to account.
     if (version >= 2 && sum != dem::io::Seal::good) damaged(sum_mismatch);
-    c.study_json = root.open_dataset("study").read_string();
-    if (version >= 2 && root.string_attribute("study_sha256") != dem::io::sha256_hex(c.study_json)) {
+    const std::string study = root.open_dataset("study").read_string();
+    if (version >= 2 && root.string_attribute("study_sha256") != dem::io::sha256_hex(study)) {
       damaged("the stored study text does not match its checksum");
-      return c;
+      return c; // the caller's study text replaces it
     }
+    c.study_json = study;
     const Hdf5Group problems = root.open_group("problems");
     for (const auto& name : problems.children()) {
       const Hdf5Group g = problems.open_group(name);
@@ -478,8 +479,17 @@ void History::append(const std::string& problem, const ProblemShape& shape, cons
   records[problem].push_back(r);
   if (std::filesystem::path(path_).has_parent_path())
     std::filesystem::create_directories(std::filesystem::path(path_).parent_path());
-  // The new state is adopted only once it is on disk: a failed write changes nothing.
-  dem::io::write_file_atomically(path_, file_image(path_, study_json_, records, shapes));
+  // The new state is adopted only once it is on disk: a failed write changes nothing (unless the
+  // file was replaced and only its durability is in doubt: then it holds the record).
+  try {
+    dem::io::write_file_atomically(path_, file_image(path_, study_json_, records, shapes));
+  } catch (const dem::io::IoError& e) {
+    if (e.replaced()) {
+      records_ = std::move(records);
+      shapes_ = std::move(shapes);
+    }
+    throw;
+  }
   records_ = std::move(records);
   shapes_ = std::move(shapes);
 }

@@ -41,7 +41,8 @@ json runs_status(const fs::path& evaluations) {
   double finished_wall = 0; // s, the finished runs' own compute time (summary cost; no waiting)
   if (fs::is_directory(evaluations))
     for (const auto& e : fs::directory_iterator(evaluations)) {
-      if (!e.is_directory()) continue;
+      // eval_X.damaged-N: a folder moved aside (lab_test_model.cpp), no longer a run.
+      if (!e.is_directory() || e.path().filename().string().find(".damaged-") != std::string::npos) continue;
       const fs::path dir = e.path();
       if (lab::ept_finished(dir.string())) {
         ++finished;

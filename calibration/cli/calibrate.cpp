@@ -49,8 +49,18 @@ int run_calibrate(const CalibrateOptions& a, const Args& args) {
   std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s) (%s); history %s\n",
               study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
               search.c_str(), (fs::path(o.runs_dir) / "history.h5").string().c_str());
-  if (fs::exists(fs::path(o.runs_dir) / "history.h5")) { // a restart: say where it stands
-    const auto st = calib::calibration_status(study, o.runs_dir);
+  // A restart: say where it stands. A damaged history is not read here: calibrate moves it
+  // aside and says so.
+  const auto status = [&]() -> std::optional<nlohmann::json> {
+    if (!fs::exists(fs::path(o.runs_dir) / "history.h5")) return std::nullopt;
+    try {
+      return calib::calibration_status(study, o.runs_dir);
+    } catch (const calib::HistoryDamaged&) {
+      return std::nullopt;
+    }
+  }();
+  if (status) {
+    const auto& st = *status;
     std::printf("  resuming: %ld evaluations recorded, at most %ld left",
                 st["evaluations"]["recorded"].get<long>(), st["evaluations"]["left_at_most"].get<long>());
     if (st.contains("runs"))

@@ -135,6 +135,19 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
 
 namespace {
 
+/// A curve as it is held in memory (SI, every double exactly: JSON numbers round-trip), for a
+/// checkpoint's state.
+nlohmann::json curve_state(const Curve& c) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& p : c) rows.push_back({p.time, p.platen_z, p.top, p.bottom, p.lateral});
+  return {{"columns", "time s, height m, top Pa, bottom Pa, lateral Pa"}, {"rows", rows}};
+}
+Curve curve_from_state(const nlohmann::json& j) {
+  Curve c;
+  for (const auto& r : j.at("rows")) c.push_back({r.at(0), r.at(1), r.at(2), r.at(3), r.at(4)});
+  return c;
+}
+
 /// The loading path's state that travels in each checkpoint (the World is the checkpoint).
 struct PathState {
   nlohmann::json stages = nlohmann::json::array(); // fill, rest, consolidation stages
@@ -150,10 +163,19 @@ struct PathState {
             {"levels", levels},
             {"reached", reached}};
   }
+  /// to_json() and the loading curve's exact values, for a checkpoint.
+  nlohmann::json checkpoint_json() const {
+    nlohmann::json j = to_json();
+    j["loading_si"] = curve_state(loading);
+    return j;
+  }
   static PathState from_json(const nlohmann::json& j) {
     PathState p;
     p.stages = j.at("stages");
-    p.loading = curve_from_json(j.at("loading"));
+    // The exact values where the checkpoint has them: kPa back to Pa is not bitwise exact, and
+    // a resumed run must give the uninterrupted run's numbers. (Older checkpoints: kPa.)
+    p.loading =
+        j.contains("loading_si") ? curve_from_state(j.at("loading_si")) : curve_from_json(j.at("loading"));
     p.initial_height = j.at("initial_height_m");
     p.levels = j.at("levels");
     p.reached = j.at("reached");
@@ -314,7 +336,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
         if (record) record->close();
         runner.set_record(nullptr);
         dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, -1),
-                                 nlohmann::json{{"path", path.to_json()}}.dump());
+                                 nlohmann::json{{"path", path.checkpoint_json()}}.dump());
       }
       for (int k = path.reached + 1; k < n; ++k) {
         auto record = output::open_record(options, "loading_" + std::to_string(k) + ".h5", run);
@@ -332,7 +354,7 @@ nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options) {
         path.levels.push_back(level);
         path.reached = k;
         dem::io::save_checkpoint(cell->world(), checkpoint_path(dir, k),
-                                 nlohmann::json{{"path", path.to_json()}}.dump());
+                                 nlohmann::json{{"path", path.checkpoint_json()}}.dump());
         fs::remove(checkpoint_path(dir, k - 1));
         run_branch(k, *cell, path);
       }

@@ -10,8 +10,9 @@
 
 namespace dem::io {
 
-IoError::IoError(const std::string& path, const std::string& what, int error)
-    : std::runtime_error(path + ": " + what + ": " + std::strerror(error)), path_(path), error_(error) {}
+IoError::IoError(const std::string& path, const std::string& what, int error, bool replaced)
+    : std::runtime_error(path + ": " + what + ": " + std::strerror(error)), path_(path), error_(error),
+      replaced_(replaced) {}
 
 namespace {
 
@@ -102,7 +103,12 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
   if (fd.close() != 0) throw IoError(tmp, "cannot close", errno);
   if (::rename(tmp.c_str(), path.c_str()) != 0) throw IoError(path, "cannot rename " + tmp + " to it", errno);
   remove.armed = false;
-  sync_folder(parent_of(path));
+  try {
+    sync_folder(parent_of(path));
+  } catch (const IoError& e) {
+    throw IoError(path, "written, but the folder cannot be synced (" + std::string(e.what()) + ")", e.error(),
+                  true);
+  }
 }
 
 bool is_missing_or_not_a_file(const IoError& e) {

@@ -16,13 +16,16 @@ namespace dem::io {
 class IoError : public std::runtime_error {
 public:
   /// `what` is the operation ("cannot write"); `error` the errno value it failed with.
-  IoError(const std::string& path, const std::string& what, int error);
+  /// `replaced`: the new contents are in place already (only making the rename durable failed).
+  IoError(const std::string& path, const std::string& what, int error, bool replaced = false);
   const std::string& path() const { return path_; }
   int error() const { return error_; }
+  bool replaced() const { return replaced_; }
 
 private:
   std::string path_;
   int error_;
+  bool replaced_;
 };
 
 /// The whole contents of a regular file. IoError with ENOENT for a missing file, EISDIR for a
@@ -30,8 +33,9 @@ private:
 std::string read_file(const std::string& path);
 
 /// Replaces `path` by `bytes` so that a kill at any moment leaves the old or the new contents,
-/// and the new contents are on disk when this returns. IoError on any failure (the old file
-/// stays as it was and no temporary file is left).
+/// and the new contents are on disk when this returns. IoError on any failure: the old file
+/// stays as it was and no temporary file is left, except when only the last step (syncing the
+/// folder after the rename) failed, where the new contents are in place (IoError::replaced).
 void write_file_atomically(const std::string& path, std::string_view bytes);
 
 /// Renames `from` to `to` and makes the rename durable (fsync of the folder); IoError on failure.

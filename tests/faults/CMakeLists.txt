@@ -64,4 +64,3 @@ foreach(t kill-quickstart io-errors-quickstart full-disk-quickstart damaged-eval
 endforeach()
 faults_finding(kill-quickstart-bitwise kill-quickstart bitwise.txt)
 faults_finding(io-errors-quickstart-bitwise io-errors-quickstart bitwise.txt)
-faults_finding(damaged-evaluations-unread damaged-evaluations unread.txt)

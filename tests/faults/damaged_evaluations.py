@@ -15,9 +15,7 @@ must then work and count no failed evaluation or run.
 
 Folder 4 has level_0.json replaced with a folder although its run finished (summary.json intact).
 A finished run is read back from summary.json and config.json alone, so this damage is neither read
-nor scored; whether it is also moved aside (as the list of run files that are checked suggests) is
-recorded in WORK/unread.txt, checked by faults:damaged-evaluations-unread, so that this test still
-says whether the rest held.
+nor scored, and the run is not recomputed for it: the folder must stay where it is.
 
 Usage: damaged_evaluations.py CALIDEM WORK REFERENCE_QUICKSTART
 """
@@ -71,12 +69,10 @@ def body(calidem, work, refs):
         wrong.append(f"calidem status fails after the calibration (exit {st_run.rc}): {st_run.text()}")
     elif F.failed_count(st) or F.recorded(st) != 14:
         wrong.append(f"status: {F.recorded(st)} recorded, {F.failed_count(st)} failed (expected 14, 0)")
-    with open(f"{work}/unread.txt", "w") as f:
-        if f"{unread}.damaged-1" not in moved:
-            f.write(f"{ev}/{unread}: its level_0.json is a folder, but the run finished (summary.json intact), so "
-                    f"the calibration read it back and left it where it was, damage and all (reproduce: in a "
-                    f"finished quickstart's runs folder without history.h5, replace one run's level_0.json with a "
-                    f"folder, then {' '.join(F.calibrate(calidem, STUDY, 'CASE'))})\n")
+    # A finished run is its summary.json (it holds every level): files it no longer needs are not
+    # read, so a damaged one there is neither scored nor a reason to recompute (docs/reliability.md).
+    if f"{unread}.damaged-1" in moved:
+        wrong.append(f"{unread}: a finished run was moved aside for a file it does not read (level_0.json)")
     if wrong:
         F.fail("with damaged run folders (reproduce: see this script's header):\n    " + "\n    ".join(wrong))
     F.note(f"moved aside and computed again: {', '.join(expected)}")

@@ -24,9 +24,9 @@ the evaluations finished before the one that met the error; no *.tmp may be left
 command without strace must finish with the reference's report, moving nothing aside as damaged.
 
 The last case is special: its error comes after the new history was renamed in place, so the
-evaluation is in the history although the calibration stopped on it. That is recorded (not
-failed here) in WORK/after_rename.txt, which faults:io-error-after-rename checks, so that this test
-still says whether the rest held.
+evaluation is in the history although the calibration stopped on it, and the message must say so.
+Whether it does is recorded (not failed here) in WORK/after_rename.txt, which
+faults:io-error-after-rename checks, so that this test still says whether the rest held.
 
 Usage: io_errors_standin.py CALIDEM WORK REFERENCE_STANDIN
 """
@@ -85,12 +85,15 @@ def body(calidem, work, refs):
             wrong.append(f"calidem status fails after the error (exit {st_run.rc}): {st_run.text()}")
         elif F.failed_count(st):
             wrong.append(f"the I/O error was recorded as a failed evaluation: {st['problems']}")
+        elif call.name == "fsync" and call.sig.endswith("RUNS/runs"):
+            # After the rename the new history is in place and cannot be taken back: the
+            # evaluation is recorded, and the message must say so (docs/reliability.md).
+            if F.recorded(st) != call.appends + 1 or "is in the history" not in r.err:
+                after_rename.append(f"{what}: {F.recorded(st)} evaluation(s) recorded after {call.appends} had "
+                                    f"finished, and stderr must say the last one is in the history: {r.err} "
+                                    f"(reproduce: {repro}; calidem status {study} --runs CASE/runs)")
         elif F.recorded(st) != call.appends:
-            message = f"{F.recorded(st)} evaluation(s) recorded, but {call.appends} had finished when the error came"
-            if call.name == "fsync" and call.sig.endswith("RUNS/runs"):
-                after_rename.append(f"{what}: {message} (reproduce: {repro}; calidem status {study} --runs CASE/runs)")
-            else:
-                wrong.append(message)
+            wrong.append(f"{F.recorded(st)} evaluation(s) recorded, but {call.appends} had finished when the error came")
         try:
             F.no_tmp(c, what)
         except F.Failed as e:
