@@ -387,15 +387,6 @@ Contents read_contents(const std::string& path, const std::string& bytes) {
   return c;
 }
 
-/// path.damaged-1, -2, ...: the first name not taken.
-std::string aside_name(const std::string& path) {
-  for (int k = 1;; ++k) {
-    const std::string p = path + ".damaged-" + std::to_string(k);
-    std::error_code ec;
-    if (!std::filesystem::exists(p, ec)) return p;
-  }
-}
-
 } // namespace
 
 HistoryDamaged::HistoryDamaged(const std::string& path, const std::string& problem, long evaluation,
@@ -454,8 +445,7 @@ History::History(const std::string& path, const std::string& study_json)
   if (!c.damage) return;
   // Kept aside for inspection; what checked is written back at once, so the file under its
   // name is always trustworthy.
-  const std::string aside = aside_name(path);
-  dem::io::rename_durably(path, aside);
+  const std::string aside = dem::io::move_aside(path);
   long kept = 0;
   for (const auto& [name, recs] : records_) kept += static_cast<long>(recs.size());
   std::fprintf(stderr,

@@ -28,16 +28,6 @@ ModelOutputs nothing_measured(std::size_t levels) {
   return out;
 }
 
-/// Renames `dir` to dir.damaged-1, -2, ... (the first free name) and returns the new name.
-std::string move_aside(const std::string& dir) {
-  for (int k = 1;; ++k) {
-    const std::string to = dir + ".damaged-" + std::to_string(k);
-    if (fs::exists(to)) continue;
-    dem::io::rename_durably(dir, to);
-    return to;
-  }
-}
-
 /// What a failed run in `dir` measured before it failed (its failure record and level files).
 ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::json& failure,
                                      std::size_t levels) {
@@ -122,7 +112,7 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   } catch (const lab::DamagedRunFile& e) {
     // Damage is not a result: the folder is kept aside and the run made again, which gives the
     // same result. Damage again (a bug, not the disk) stops the calibration.
-    const std::string aside = move_aside(dir);
+    const std::string aside = dem::io::move_aside(dir);
     std::fprintf(stderr, "calidem: %s\n  moved the run folder to %s; running it again\n", e.what(),
                  aside.c_str());
     return evaluate_in(dir, spec, in);

@@ -111,6 +111,16 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
   }
 }
 
+std::string move_aside(const std::string& path) {
+  for (int k = 1;; ++k) {
+    const std::string to = path + ".damaged-" + std::to_string(k);
+    std::error_code ec;
+    if (std::filesystem::exists(to, ec)) continue;
+    rename_durably(path, to);
+    return to;
+  }
+}
+
 bool is_missing_or_not_a_file(const IoError& e) {
   return e.error() == ENOENT || e.error() == EISDIR || e.error() == ENOTDIR;
 }

@@ -41,6 +41,10 @@ void write_file_atomically(const std::string& path, std::string_view bytes);
 /// Renames `from` to `to` and makes the rename durable (fsync of the folder); IoError on failure.
 void rename_durably(const std::string& from, const std::string& to);
 
+/// Renames a damaged file or folder to path.damaged-1, -2, ... (the first free name), durably,
+/// and returns the new name: kept for inspection, out of the way of a fresh one.
+std::string move_aside(const std::string& path);
+
 /// Whether an IoError from read_file means "there is no readable file here" (missing, or a
 /// directory where a file belongs) rather than a failing device or permission.
 bool is_missing_or_not_a_file(const IoError& e);

@@ -637,7 +637,7 @@ Hdf5File Hdf5File::open(const std::string& path, bool writable, Locking locking)
   return Hdf5File(detail::Id(check(f, path, "", "cannot open the file"), H5Fclose), path);
 }
 
-Hdf5File Hdf5File::create_in_memory(const std::string& name, std::size_t userblock) {
+Hdf5File Hdf5File::create_in_memory(const std::string& name) {
   Silence quiet;
   detail::Id fapl = file_access(name);
   // The lowest format bound gives a version 0 superblock: HDF5 1.10's H5Fget_file_image leaves
@@ -651,7 +651,6 @@ Hdf5File Hdf5File::create_in_memory(const std::string& name, std::size_t userblo
   detail::Id fcpl = plist_id(check(H5Pcreate(H5P_FILE_CREATE), name, "", "cannot make a property list"));
   check(H5Pset_link_creation_order(fcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED), name, "",
         "cannot set a property");
-  if (userblock > 0) check(H5Pset_userblock(fcpl.get(), userblock), name, "", "cannot set the user block");
   const hid_t f = H5Fcreate(memory_name(name).c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
   return Hdf5File(detail::Id(check(f, name, "", "cannot create the file in memory"), H5Fclose), name);
 }

@@ -170,9 +170,7 @@ public:
   /// A file built in memory only (HDF5's core driver without a backing store): nothing touches
   /// the disk until the caller writes image() out (durable_file.hpp), so a full disk or a kill
   /// can never leave a half-written HDF5 file or HDF5 library state behind. `name` labels errors.
-  /// `userblock` bytes (0, or a power of two >= 512) at the start are left to the caller: HDF5
-  /// and every reader skip them.
-  static Hdf5File create_in_memory(const std::string& name, std::size_t userblock = 0);
+  static Hdf5File create_in_memory(const std::string& name);
   /// Opens the bytes of an HDF5 file (as read_file returns them) read-only, in memory: a damaged
   /// image is an Hdf5Error, and I/O errors were the reader's, before HDF5 saw anything.
   static Hdf5File open_image(const std::string& name, std::string_view bytes);
