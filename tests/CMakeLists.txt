@@ -55,3 +55,10 @@ doctest_discover_tests(calidem_lab_tests TEST_PREFIX "lab:" ADD_LABELS 0 PROPERT
 # asserts nothing. Not a test: run it by hand.
 add_executable(calidem_bench_history bench_history.cpp)
 target_link_libraries(calidem_bench_history PRIVATE calidem_calibration calidem_warnings)
+
+# No test case name with a ';' (it would reach ctest as two tests that run nothing).
+add_test(NAME cli:test-case-names
+         COMMAND ${CMAKE_COMMAND}
+                 "-DBINARIES=$<TARGET_FILE:calidem_unit_tests>|$<TARGET_FILE:calidem_system_tests>|$<TARGET_FILE:calidem_calibration_tests>|$<TARGET_FILE:calidem_calib_tests>|$<TARGET_FILE:calidem_lab_tests>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.cmake)
+set_tests_properties(cli:test-case-names PROPERTIES LABELS cli)

@@ -85,8 +85,8 @@ bool same_records(const std::vector<calib::EvaluationRecord>& a,
 
 } // namespace
 
-TEST_CASE(
-    "an I/O error stops the calibration with nothing recorded; rerun, it gives the uninterrupted answer") {
+TEST_CASE("an I/O error stops the calibration with nothing recorded, and the rerun gives the uninterrupted "
+          "answer") {
   test::TempDir dir;
   const auto study = small_study(dir);
   const calib::StandinModel plain;
@@ -120,7 +120,7 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "history: every record and the whole file carry a SHA-256; a flipped bit anywhere is never replayed") {
+    "history: every record and the whole file carry a SHA-256, so a flipped bit anywhere is never replayed") {
   test::TempDir dir;
   const auto study = small_study(dir);
   const calib::StandinModel model;
@@ -208,7 +208,7 @@ TEST_CASE(
   CHECK(std::filesystem::exists(path + ".damaged-1"));
 }
 
-TEST_CASE("history: opening and reading never write; a folder where the file belongs is named") {
+TEST_CASE("history: opening and reading never write, and a folder where the file belongs is named") {
   test::TempDir dir;
   const auto study = small_study(dir);
   const calib::StandinModel model;

@@ -222,7 +222,7 @@ TEST_CASE("lab test model: a run cut off earlier computes before a new run that 
 }
 
 TEST_CASE(
-    "lab test model: a damaged run file is never scored; the folder is moved aside and the run made again") {
+    "lab test model: a damaged run file is never scored: the folder is moved aside and the run made again") {
   test::TempDir tmp;
   const calib::LabTestModel model("full", overrides, 1, tmp.path("evals"), "study.json.test_spec");
   calib::ModelInput in;

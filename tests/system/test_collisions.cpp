@@ -43,7 +43,7 @@ TEST_CASE("elastic EEPA collision (k1 = k2, no adhesion, no damping) conserves e
   CHECK(w.bodies().velocity[1].x() == doctest::Approx(v).epsilon(1e-5));
 }
 
-TEST_CASE("plastic EEPA collision dissipates; the rebound follows from the loop energy") {
+TEST_CASE("plastic EEPA collision dissipates, and the rebound follows from the loop energy") {
   // Without adhesion, loading on k1 to dmax and unloading on k2 returns the elastic energy
   // stored on the k2 branch: E_out / E_in = k1/k2 ... for n = 1.5 the ratio of the integrals
   // int_dp^dmax k2 (d^n - dp^n) dd / int_0^dmax k1 d^n dd, computed here in closed form.
