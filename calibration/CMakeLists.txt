@@ -3,6 +3,7 @@ find_package(NLopt CONFIG REQUIRED)
 
 add_library(calidem_calibration
   calib/calibrate.cpp
+  calib/evaluation_store.cpp
   calib/history.cpp
   calib/lab_test_model.cpp
   calib/map_fit.cpp
@@ -33,6 +34,7 @@ target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlop
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(calidem
   cli/main.cpp
+  cli/archive.cpp
   cli/bench.cpp
   cli/calibrate.cpp
   cli/contact_curve.cpp

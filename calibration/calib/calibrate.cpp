@@ -393,7 +393,7 @@ std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir, R
   if (s.model == "standin") return std::make_unique<StandinModel>(s.standin_noise);
   return std::make_unique<LabTestModel>(s.fidelity, s.test_spec, s.threads,
                                         (std::filesystem::path(runs_dir) / "evaluations").string(),
-                                        s.file + ".test_spec", progress);
+                                        s.file + ".test_spec", progress, store_in(runs_dir));
 }
 
 CalibrationResult calibrate(const Study& s, const Model& model, const CalibrationOptions& o) {

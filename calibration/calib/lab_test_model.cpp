@@ -48,9 +48,10 @@ ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::jso
 } // namespace
 
 LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
-                           const std::string& where, RunProgress progress)
+                           const std::string& where, RunProgress progress,
+                           std::shared_ptr<const EvaluationStore> store)
     : fidelity_(std::move(fidelity)), test_spec_(std::move(test_spec)), threads_(threads),
-      folder_(std::move(folder)), progress_(progress) {
+      folder_(std::move(folder)), progress_(progress), store_(std::move(store)) {
   ModelInput probe;
   probe.sigma_1 = {20e3, 40e3};
   (void)lab::parse_test_spec(spec_json(probe, 1), where);
@@ -97,6 +98,13 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
                              nothing_measured(in.sigma_1.size()));
     }
   }();
+  // A run made elsewhere whose results came with the store: answered as its folder would be.
+  if (store_)
+    if (const auto* e = store_->find(fs::path(dir).filename().string(), spec.to_json())) {
+      if (e->failed)
+        throw EvaluationFailed(lab::recorded_failure(dir, {{"error", e->error}}).what(), e->outputs);
+      return e->outputs;
+    }
   std::shared_ptr<std::mutex> folder_lock;
   {
     const std::lock_guard<std::mutex> lock(locks_mutex_);

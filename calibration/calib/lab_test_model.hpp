@@ -5,6 +5,7 @@
 // own folder. The folder is named by a hash of the spec, so an evaluation cut off by a kill
 // resumes from its DEM checkpoints when the calibration is restarted, and a finished one is
 // read back instead of rerun.
+#include "calibration/calib/evaluation_store.hpp"
 #include "calibration/calib/model.hpp"
 #include "calibration/lab/spec.hpp"
 
@@ -19,9 +20,11 @@ namespace calidem::calib {
 
 class LabTestModel : public Model {
 public:
-  /// Checks the overrides at once (an InputError naming `where`), before any evaluation.
+  /// Checks the overrides at once (an InputError naming `where`), before any evaluation. The
+  /// evaluations `store` holds (if any) are answered from it, holding no core.
   LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
-               const std::string& where, RunProgress progress = RunProgress::quiet);
+               const std::string& where, RunProgress progress = RunProgress::quiet,
+               std::shared_ptr<const EvaluationStore> store = nullptr);
   ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const override;
   std::string name() const override { return "lab (virtual EPT, " + fidelity_ + " fidelity)"; }
   bool takes_core_itself() const override { return true; }
@@ -38,6 +41,7 @@ private:
   int threads_;
   std::string folder_;
   RunProgress progress_;
+  std::shared_ptr<const EvaluationStore> store_;
   // Problems run at once may ask for the same spec at the same time (DIRECT's first point is
   // the box centre for every moisture content): one runs it, the other then reads it back.
   mutable std::mutex locks_mutex_;

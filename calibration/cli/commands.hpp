@@ -34,6 +34,7 @@ Command add_sensitivity(CLI::App& app);
 Command add_contact_curve(CLI::App& app);
 Command add_import_wpd(CLI::App& app);
 Command add_bench(CLI::App& app);
+Command add_archive(CLI::App& app);
 
 /// The Python interpreter for the figures: $CALIDEM_PYTHON, else /usr/bin/python3 if it exists,
 /// else python3 on PATH.

@@ -20,7 +20,7 @@ using calidem::cli::Command;
 void register_commands(CLI::App& app, std::vector<Command>& commands) {
   using namespace calidem::cli;
   for (auto* add : {add_demo, add_ept, add_k0, add_report, add_plot, add_calibrate, add_status, add_map,
-                    add_predict, add_sensitivity, add_contact_curve, add_import_wpd, add_bench})
+                    add_predict, add_sensitivity, add_contact_curve, add_import_wpd, add_bench, add_archive})
     commands.push_back(add(app));
   commands.push_back(add_help(app, commands));
 }

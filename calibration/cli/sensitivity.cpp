@@ -41,7 +41,7 @@ int run_sensitivity(const SensitivityOptions& a, const Args& args) {
     writer.emplace(runs, command_line("sensitivity", args));
     model = std::make_unique<calib::LabTestModel>(
         s.fidelity, s.test_spec, s.threads, (fs::path(runs) / "evaluations").string(), file + ".test_spec",
-        progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
+        progress ? calib::RunProgress::levels : calib::RunProgress::quiet, calib::store_in(runs));
   }
   auto r = calib::run_sensitivity(s, *model, a.cores, progress);
   r["command"] = command_line("sensitivity", args);
