@@ -1,39 +1,66 @@
 #!/usr/bin/env bash
-# Stages (git add -f) what an unfinished long run needs to continue in another checkout: each run
-# folder's config.json, finished level_K.json, summary.json or failed.json and, while it is
-# unfinished, its one latest checkpoint; never the HDF5 records. A calibration folder (one with history.h5) carries its
-# history and its evaluations' folders the same way: a finished EPT is read back from its
-# summary.json by the other moisture contents' searches that ask for the same point. A sensitivity
-# or predict folder (evaluations/ without a history) carries its runs' folders the same way.
-# Usage: scripts/carry_runs.sh runs/paper_table2 runs/kprs_surface_energy ...
-# (see runs/README.md). Commit afterwards with a message that says the runs are unfinished.
+# What an unfinished long study needs to continue in another checkout, staged with git add -f
+# (runs/ is ignored): its history.h5, RUNS/evaluations.h5 (calidem archive: the compact results
+# of its finished evaluations), and of each unfinished run its config.json, finished
+# level_K.json and one latest checkpoint, gzip-compressed. Never records, curves or finished
+# runs' folders.
+#   scripts/carry_runs.sh RUNS...          stage for carrying (commit afterwards, saying unfinished)
+#   scripts/carry_runs.sh --unpack RUNS... after a checkout: restore the compressed checkpoints
+#   scripts/carry_runs.sh --drop RUNS...   the study has finished: remove its files from git
+# See runs/README.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+calidem=${CALIDEM:-./build/calibration/calidem}
+mode=carry
+case "${1:-}" in
+--unpack | --drop) mode=${1#--}; shift ;;
+esac
+[ $# -gt 0 ] || { echo "usage: $0 [--unpack|--drop] RUNS..." >&2; exit 2; }
+
 for top in "$@"; do
   top="${top%/}"
-  dirs=("$top" "$top"/*/)
-  if [ -f "$top/history.h5" ]; then
-    git add -f "$top/history.h5"
-    echo "carried $top/history.h5"
+  case $mode in
+  drop)
+    git ls-files -z -- "$top" | xargs -0 -r git rm -q --cached --
+    echo "dropped $top from git (the files stay on disk)"
+    continue ;;
+  unpack)
+    find "$top" -path '*/checkpoints/*.h5.gz' -print0 | while IFS= read -r -d '' gz; do
+      gunzip -kf "$gz" && echo "unpacked $gz"
+    done
+    continue ;;
+  esac
+  # A calibration, sensitivity or predict folder keeps its runs under evaluations/; an EPT study
+  # keeps one folder per case.
+  if [ -d "$top/evaluations" ]; then
+    "$calidem" archive "$top"
+    git add -f "$top/evaluations.h5"
+    runs=("$top"/evaluations/*/)
+  else
+    runs=("$top" "$top"/*/)
   fi
-  # A calibration, sensitivity or predict folder keeps each EPT run under evaluations/.
-  [ -d "$top/evaluations" ] && dirs=("$top"/evaluations/*/)
-  for dir in "${dirs[@]}"; do
+  [ -f "$top/history.h5" ] && git add -f "$top/history.h5" && echo "carried $top/history.h5"
+  for dir in "${runs[@]}"; do
     dir="${dir%/}"
     [ -f "$dir/config.json" ] || continue
-    files=("$dir/config.json")
-    for f in "$dir"/level_*.json "$dir"/summary.json "$dir"/failed.json; do
-      [ -f "$f" ] && files+=("$f")
-    done
-    # Record the deletion of an older, carried checkpoint (tracked files only: the folder is ignored).
-    git ls-files -z -- "$dir" | xargs -0 -r git add -u --
+    # Whatever of this run was carried before and is not carried now leaves git.
+    git ls-files -z -- "$dir" | xargs -0 -r git rm -q --cached --
     if [ -f "$dir/summary.json" ] || [ -f "$dir/failed.json" ]; then
-      # Finished or failed (final: not rerun): its results are all in the JSON files; a
-      # checkpoint would only continue it.
-      git ls-files -z -- "$dir/checkpoints" | xargs -0 -r git rm -q --cached --
-    else
-      for f in "$dir"/checkpoints/*.h5; do
+      # Final. In a study with an archive it is answered from evaluations.h5; an EPT study's case
+      # is its summary (or failure record, with the levels it finished).
+      [ -d "$top/evaluations" ] && continue
+      files=("$dir/config.json")
+      for f in "$dir"/summary.json "$dir"/failed.json "$dir"/level_*.json; do
         [ -f "$f" ] && files+=("$f")
+      done
+      [ -f "$dir/summary.json" ] && files=("$dir/config.json" "$dir/summary.json")
+    else
+      files=("$dir/config.json")
+      for f in "$dir"/level_*.json; do [ -f "$f" ] && files+=("$f"); done
+      for f in "$dir"/checkpoints/*.h5; do
+        [ -f "$f" ] || continue
+        gzip -kf -6 "$f"
+        files+=("$f.gz")
       done
     fi
     git add -f "${files[@]}"

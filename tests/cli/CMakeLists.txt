@@ -234,3 +234,17 @@ add_test(NAME cli:calibrate-status
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/calibrate-status -P ${CLI_DIR}/check_calibrate_status.cmake
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli:calibrate-status PROPERTIES LABELS cli)
+
+# Every committed report is remade from the files committed beside it (runs/README.md), without
+# computing, to the same numbers: the run folders are not in git, and a change of behaviour
+# shows here. (kprs_surface_energy is not: its report predates a change of the local search;
+# reports/kprs_surface_energy/README.md.)
+foreach(replay "calibrate;kprs_joint" "calibrate;kpbo_surface_energy" "sensitivity;sensitivity"
+               "report;paper_table2" "report;fidelity")
+  list(GET replay 0 kind)
+  list(GET replay 1 study)
+  add_test(NAME cli:replay-${study}
+           COMMAND python3 ${CLI_DIR}/replay_report.py $<TARGET_FILE:calidem> ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/replay/${study} ${kind} studies/${study}.json reports/${study})
+  set_tests_properties(cli:replay-${study} PROPERTIES LABELS cli)
+endforeach()

@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""Remakes a committed report from the files committed beside it (runs/README.md) and checks
+that every number is the one the report holds: a calibration from its history.h5 and
+evaluations.h5, a sensitivity study or a prediction from its evaluations.h5, an EPT study report
+from its cases' summaries. Nothing may be computed: the command runs in a fresh folder with a
+time limit, and a run that starts computing fails the test.
+
+usage: replay_report.py CALIDEM SOURCE_DIR WORK KIND ...
+  calibrate STUDY REPORT_DIR           (history.h5, evaluations.h5 -> report.json)
+  sensitivity STUDY REPORT_DIR         (evaluations.h5 -> sensitivity.json)
+  report STUDY REPORT_DIR              (<case>/summary.json -> report.json)
+"""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+# What differs by design between the committed run and the replay: where and when it ran, by
+# which build, how much of it was computed then, and messages that name the run folder.
+IGNORED = {"command", "provenance", "time_utc", "git_commit", "wall_s_this_run", "concurrency",
+           "evaluations_computed_this_run", "evaluations_replayed_from_history", "computed_this_run",
+           "replayed_from_history", "history", "runs", "folder", "error", "reference", "cores"}
+
+
+def differences(a, b, path=""):
+    out = []
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            if k in IGNORED:
+                continue
+            if k not in a or k not in b:
+                out.append(f"{path}/{k}: only in {'replay' if k in b else 'committed report'}")
+            else:
+                out += differences(a[k], b[k], f"{path}/{k}")
+    elif isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{path}: {len(a)} entries against {len(b)}"]
+        for i, (x, y) in enumerate(zip(a, b)):
+            out += differences(x, y, f"{path}[{i}]")
+    elif a != b and not (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)):
+        out.append(f"{path}: {a!r} committed, {b!r} replayed")
+    return out
+
+
+def main():
+    calidem, source, work, kind, study, report_dir = sys.argv[1:7]
+    report_dir = os.path.join(source, report_dir)
+    shutil.rmtree(work, ignore_errors=True)
+    runs, out = os.path.join(work, "runs"), os.path.join(work, "out")
+    os.makedirs(runs)
+    if kind == "calibrate":
+        for f in ("history.h5", "evaluations.h5"):
+            shutil.copy(os.path.join(report_dir, f), runs)
+        cmd = [calidem, "calibrate", study, "--runs", runs, "--reports", out]
+        name = "report.json"
+    elif kind == "sensitivity":
+        shutil.copy(os.path.join(report_dir, "evaluations.h5"), runs)
+        cmd = [calidem, "sensitivity", study, "--runs", runs, "--reports", out, "--cores", "1"]
+        name = "sensitivity.json"
+    elif kind == "report":
+        cmd = [calidem, "report", study, "--runs", report_dir, "--output", out]
+        name = "report.json"
+    else:
+        sys.exit(f"unknown kind {kind}")
+    env = dict(os.environ, CALIDEM_PYTHON="/nonexistent")  # no figures: numbers only
+    p = subprocess.run(cmd, cwd=source, env=env, capture_output=True, text=True, timeout=120)
+    text = p.stdout + p.stderr
+    if p.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({p.returncode}):\n{text}")
+    if "computing" in text or " 0 replayed" in text:
+        sys.exit(f"the replay computed evaluations:\n{text}")
+    with open(os.path.join(report_dir, name)) as f:
+        committed = json.load(f)
+    with open(os.path.join(out, name)) as f:
+        replayed = json.load(f)
+    diff = differences(committed, replayed)
+    if diff:
+        sys.exit("the replay differs from the committed report:\n  " + "\n  ".join(diff[:30]))
+    print(f"{report_dir}/{name}: replayed from the committed files, every number the same")
+
+
+if __name__ == "__main__":
+    main()
