@@ -26,6 +26,7 @@ add_library(calidem_calibration
   lab/provenance.cpp
   lab/spec.cpp
   lab/stage.cpp
+  report/case_files.cpp
   report/study_report.cpp
 )
 target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)

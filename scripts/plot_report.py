@@ -100,13 +100,47 @@ CURVE_COLUMNS = ("time_s", "height_m", "strain", "top_kPa", "bottom_kPa", "later
 
 
 def read_curve(r, obj, key, where):
+    """A curve of a summary: its columns inline (a run folder's summary.json), or, in a report's
+    case folder, a reference {"hdf5": file, "group": path} into the curves file beside it
+    (float32, written by `calidem report`)."""
     c = r.get(obj, key, where, "dict")
     where = f"{where}.{key}"
+    if "hdf5" in c:
+        return read_hdf5_curve(r, c, where)
     out = {k: r.get(c, k, where, "numbers") for k in CURVE_COLUMNS}
     n = len(out["time_s"])
     for k in CURVE_COLUMNS:
         if len(out[k]) != n:
             r.fail(f"{where}.{k}", f"has {len(out[k])} values, time_s has {n}")
+    out["reference_height_m"] = r.get(c, "reference_height_m", where, "number")
+    return out
+
+
+def read_hdf5_curve(r, c, where):
+    name, dataset = r.get(c, "hdf5", where, "str"), r.get(c, "dataset", where, "str")
+    columns = r.get(c, "columns", where, "str").split(",")
+    path = os.path.join(os.path.dirname(r.path), name)
+    try:
+        import h5py
+    except ImportError:
+        raise ReportError(f"{r.path}: {where}: the curves are in {path}, and reading them needs h5py "
+                          "(apt-get install python3-h5py)")
+    if not os.path.exists(path):
+        raise ReportError(f"{path}: missing: {r.path} {where} names it for its curves")
+    try:
+        with h5py.File(path, "r") as f:
+            if dataset not in f:
+                raise ReportError(f"{path}: {dataset}: missing ({r.path} {where} names it)")
+            table = f[dataset][()]
+    except OSError as e:
+        raise ReportError(f"{path}: not a readable HDF5 file: {e}")
+    if table.ndim != 2 or table.shape[1] != len(columns):
+        raise ReportError(f"{path}: {dataset}: shape {table.shape}, not rows x {len(columns)} ({','.join(columns)})")
+    out = {}
+    for k in CURVE_COLUMNS:
+        if k not in columns:
+            raise ReportError(f"{path}: {dataset}: no column {k}")
+        out[k] = [float(v) for v in table[:, columns.index(k)]]
     out["reference_height_m"] = r.get(c, "reference_height_m", where, "number")
     return out
 

@@ -1,10 +1,12 @@
 // calidem report STUDY.json --runs DIR --output OUT: the report of a lab-test study, from the
-// run folders that `calidem ept STUDY.json --output DIR` wrote. Copies each finished case's
-// summary next to the report, so the report folder holds every number it cites, and draws the
+// run folders that `calidem ept STUDY.json --output DIR` wrote. Keeps each finished case's
+// summary next to the report (its curves in curves.h5), so the report folder holds every number
+// it cites, and draws the
 // figures and summary.md (calidem plot) when matplotlib is installed.
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
+#include "calibration/report/case_files.hpp"
 #include "calibration/report/study_report.hpp"
 #include "dem/io/text_file.hpp"
 
@@ -32,13 +34,10 @@ int run_report(const ReportOptions& a, const Args& args) {
   auto r = report::study_report(study, file, runs);
   r["command"] = command_line("report", args);
   fs::create_directories(out);
-  for (const auto& c : r["cases"]) {
-    if (!c["complete"].get<bool>()) continue;
-    const fs::path dst = fs::path(out) / c["name"].get<std::string>();
-    fs::create_directories(dst);
-    fs::copy_file(fs::path(c["folder"].get<std::string>()) / "summary.json", dst / "summary.json",
-                  fs::copy_options::overwrite_existing);
-  }
+  for (const auto& c : r["cases"])
+    if (c["complete"].get<bool>())
+      report::write_case_files(c["folder"].get<std::string>(),
+                               (fs::path(out) / c["name"].get<std::string>()).string());
   lab::output::write_json((fs::path(out) / "report.json").string(), r);
   std::printf("report of %s (%s) -> %s/report.json\n", file.c_str(),
               r["complete"].get<bool>() ? "complete" : "INCOMPLETE", out.c_str());

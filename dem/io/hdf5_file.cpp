@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <limits>
@@ -564,6 +565,38 @@ template Hdf5Dataset Hdf5Group::write_dataset<std::int32_t>(const std::string&, 
                                                             std::size_t);
 template Hdf5Dataset Hdf5Group::write_dataset<std::int64_t>(const std::string&, std::span<const std::int64_t>,
                                                             std::size_t);
+
+Hdf5Dataset Hdf5Group::write_float32_compressed(const std::string& name, std::span<const double> values,
+                                                std::size_t columns) {
+  Silence quiet;
+  const std::string p = child_path(name);
+  check_name(name, file_, p);
+  if (columns > 0 && values.size() % columns != 0)
+    throw Hdf5Error(file_, p,
+                    std::to_string(values.size()) + " values do not fill rows of " + std::to_string(columns));
+  const hsize_t n = values.size();
+  std::vector<hsize_t> dims{n}, chunk{std::max<hsize_t>(1, std::min<hsize_t>(n, 16384))};
+  if (columns > 0) {
+    dims = {n / columns, columns};
+    chunk = {std::max<hsize_t>(1, std::min<hsize_t>(n / columns, 4096)), columns};
+  }
+  detail::Id space = space_id(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                                    file_, p, "cannot make a dataspace"));
+  detail::Id dcpl = plist_id(check(H5Pcreate(H5P_DATASET_CREATE), file_, p, "cannot make a property list"));
+  check(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), file_, p,
+        "cannot set chunks");
+  check(H5Pset_shuffle(dcpl.get()), file_, p, "cannot set the shuffle filter");
+  check(H5Pset_deflate(dcpl.get(), 6), file_, p, "cannot set deflate compression");
+  detail::Id lcpl = intermediate_lcpl(file_, p);
+  const hid_t d =
+      H5Dcreate2(id(), name.c_str(), H5T_IEEE_F32LE, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT);
+  Hdf5Dataset out(detail::Id(check(d, file_, p, "cannot create the dataset"), H5Dclose), file_, p);
+  // HDF5 converts the doubles to float32 (round to nearest) as it writes.
+  if (n > 0)
+    check(H5Dwrite(out.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), file_, p,
+          "cannot write the dataset");
+  return out;
+}
 
 Hdf5Dataset Hdf5Group::write_string(const std::string& name, std::string_view value) {
   Silence quiet;

@@ -148,6 +148,12 @@ public:
   /// Creates and writes a fixed dataset: 1-D if columns == 0, else (size / columns) x columns.
   template <Hdf5Element T>
   Hdf5Dataset write_dataset(const std::string& name, std::span<const T> values, std::size_t columns = 0);
+  /// Creates and writes a dataset of the values rounded to float32 (1-D if columns == 0, else
+  /// rows x columns), chunked and compressed (shuffle + deflate): for curves that figures read
+  /// and nothing computes on, at a quarter or less of their float64 size. Read it with h5py; C++
+  /// readers of this layer see float64 only.
+  Hdf5Dataset write_float32_compressed(const std::string& name, std::span<const double> values,
+                                       std::size_t columns = 0);
   /// Scalar string dataset (UTF-8), for text too large for an attribute (e.g. a JSON config).
   Hdf5Dataset write_string(const std::string& name, std::string_view value);
   Hdf5Dataset open_dataset(const std::string& name) const;

@@ -248,3 +248,10 @@ foreach(replay "calibrate;kprs_joint" "calibrate;kpbo_surface_energy" "sensitivi
                    ${CMAKE_CURRENT_BINARY_DIR}/replay/${study} ${kind} studies/${study}.json reports/${study})
   set_tests_properties(cli:replay-${study} PROPERTIES LABELS cli)
 endforeach()
+
+# A report keeps each case's curves in curves.h5 (float32), not as JSON text: the values are the
+# run's rounded to float32 and the rest of the summary is the run's (needs python3-h5py).
+add_test(NAME cli:report-curves-file
+         COMMAND sh -c "CALIDEM_PYTHON=/nonexistent '$<TARGET_FILE:calidem>' report '${PLOT_DATA}/study.json' --runs '${PLOT_DATA}' --output '${PLOT_WORK}/curves' >/dev/null && \$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_curves_file.py' '${PLOT_DATA}/a' '${PLOT_WORK}/curves/a'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli:report-curves-file PROPERTIES LABELS cli)
