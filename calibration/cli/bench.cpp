@@ -242,9 +242,17 @@ int run_bench(const BenchOptions& a) {
     world.set_skin(*a.skin * *std::min_element(radius.begin(), radius.end()));
   }
   const double skin = world.skin(); // m; read now, the last run takes the bed away
-  double top = 0;
-  for (std::size_t s = 0; s < world.spheres().size(); ++s)
+  double top = 0, highest_centre = 0;
+  for (std::size_t s = 0; s < world.spheres().size(); ++s) {
     top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
+    highest_centre = std::max(highest_centre, world.spheres().position[s].z());
+  }
+  // What scripts/peer_bench.sh compares with the other code's bed before timing either.
+  std::printf("settled bed: %zu spheres, contacts/sphere %.3f, highest centre %.6g m\n",
+              world.spheres().size(),
+              2.0 * static_cast<double>(world.contact_stats().sphere_contacts) /
+                  static_cast<double>(world.spheres().size()),
+              highest_centre);
   bed.platen = world.add_wall(plane_wall("top platen", Vec3(0, 0, top), -Vec3::UnitZ(),
                                          {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
 
