@@ -36,6 +36,24 @@ RotationKind rotation_kind(const BodyTemplate& t) {
   return RotationKind::general;
 }
 
+/// The entries of body b and its spheres that follow from its template t (body_template_columns,
+/// sphere_template_columns): one place for add_body and restore, so both make them alike.
+void set_template_columns(Bodies& bodies, Spheres& spheres, Index b, const BodyTemplate& t) {
+  bodies.mass[b] = t.mass;
+  bodies.principal_inertia[b] = t.principal_inertia;
+  bodies.inverse_mass[b] = 1 / t.mass;
+  bodies.inverse_inertia[b] = t.principal_inertia.cwiseInverse();
+  bodies.rotation_kind[b] = rotation_kind(t);
+  Index s = bodies.first_sphere[b];
+  for (const auto& cs : t.spheres) {
+    spheres.body[s] = b;
+    spheres.offset[s] = cs.offset;
+    spheres.radius[s] = cs.radius;
+    spheres.body_mass[s] = t.mass;
+    ++s;
+  }
+}
+
 int axial_index(RotationKind k) {
   return static_cast<int>(k) - static_cast<int>(RotationKind::axial_x);
 }
@@ -77,35 +95,23 @@ Index World::add_body(Index template_id, const Vec3& position, const Quat& orien
   if (template_id >= templates_.size()) throw InputError("body.template", "no such body template");
   const BodyTemplate& t = templates_[template_id];
   const auto b = static_cast<Index>(bodies_.size());
-  const Quat q = orientation.normalized();
-  bodies_.position.push_back(position);
-  bodies_.orientation.push_back(q);
-  bodies_.velocity.push_back(velocity);
-  // L = R I R^T omega.
-  bodies_.angular_momentum.push_back(q *
-                                     (t.principal_inertia.cwiseProduct(q.conjugate() * angular_velocity)));
-  bodies_.mass.push_back(t.mass);
-  bodies_.principal_inertia.push_back(t.principal_inertia);
-  bodies_.inverse_mass.push_back(1 / t.mass);
-  bodies_.inverse_inertia.push_back(t.principal_inertia.cwiseInverse());
-  bodies_.id.push_back(b);
-  bodies_.template_id.push_back(template_id);
-  bodies_.angular_velocity.push_back(angular_velocity);
-  bodies_.force.push_back(Vec3::Zero());
-  bodies_.torque.push_back(Vec3::Zero());
-  for (const auto& cs : t.spheres) {
-    spheres_.body.push_back(b);
-    spheres_.offset.push_back(cs.offset);
-    spheres_.radius.push_back(cs.radius);
-    spheres_.body_mass.push_back(t.mass);
-    spheres_.position.push_back(Vec3::Zero());
-    spheres_.velocity.push_back(Vec3::Zero());
-    spheres_.omega.push_back(Vec3::Zero());
-    spheres_.force.push_back(Vec3::Zero());
-    spheres_.torque.push_back(Vec3::Zero());
-  }
+  const std::size_t first = spheres_.size();
+  // Every array grows by one body (zero entries: the force, torque and sphere state, which
+  // update_spheres and the next force evaluation set), then the state is set and the rest
+  // follows from the template.
+  resize_columns(bodies_, b + 1, body_state_columns, body_template_columns);
+  resize_columns(spheres_, first + t.spheres.size(), sphere_state_columns, sphere_template_columns);
   bodies_.first_sphere.push_back(static_cast<Index>(spheres_.size()));
-  bodies_.rotation_kind.push_back(rotation_kind(t));
+  const Quat q = orientation.normalized();
+  bodies_.id[b] = b;
+  bodies_.template_id[b] = template_id;
+  bodies_.position[b] = position;
+  bodies_.orientation[b] = q;
+  bodies_.velocity[b] = velocity;
+  // L = R I R^T omega.
+  bodies_.angular_momentum[b] = q * (t.principal_inertia.cwiseProduct(q.conjugate() * angular_velocity));
+  bodies_.angular_velocity[b] = angular_velocity;
+  set_template_columns(bodies_, spheres_, b, t);
   update_spheres(b);
   ready_ = false;
   return b;
@@ -323,32 +329,13 @@ void World::reorder_bodies() {
   std::vector<Index> first{0};
   for (const Index o : order) first.push_back(first.back() + (b.first_sphere[o + 1] - b.first_sphere[o]));
   b.first_sphere = std::move(first);
-  permute(b.position, order);
-  permute(b.orientation, order);
-  permute(b.velocity, order);
-  permute(b.angular_momentum, order);
-  permute(b.mass, order);
-  permute(b.principal_inertia, order);
-  permute(b.inverse_mass, order);
-  permute(b.inverse_inertia, order);
-  permute(b.id, order);
-  permute(b.template_id, order);
-  permute(b.rotation_kind, order);
-  permute(b.angular_velocity, order);
-  permute(b.force, order);
-  permute(b.torque, order);
+  for_each_column([&](const auto& c) { permute(b.*c.array, order); }, body_state_columns,
+                  body_template_columns);
 
   Spheres& s = spheres_;
-  permute(s.body, sphere_order);
+  for_each_column([&](const auto& c) { permute(s.*c.array, sphere_order); }, sphere_state_columns,
+                  sphere_template_columns);
   for (auto& owner : s.body) owner = body_new_of_old[owner];
-  permute(s.offset, sphere_order);
-  permute(s.radius, sphere_order);
-  permute(s.body_mass, sphere_order);
-  permute(s.position, sphere_order);
-  permute(s.velocity, sphere_order);
-  permute(s.omega, sphere_order);
-  permute(s.force, sphere_order);
-  permute(s.torque, sphere_order);
 }
 
 DEM_ALWAYS_INLINE void World::sum_body_load(std::size_t b) {
@@ -458,51 +445,32 @@ WorldState World::state() const {
 World World::restore(ContactModel model, WorldState s) {
   World w(std::move(model), s.settings);
   w.templates_ = std::move(s.templates);
-  Bodies& b = s.bodies;
-  const std::size_t nb = b.position.size();
-  if (b.orientation.size() != nb || b.velocity.size() != nb || b.angular_momentum.size() != nb ||
-      b.angular_velocity.size() != nb || b.force.size() != nb || b.torque.size() != nb || b.id.size() != nb ||
-      b.template_id.size() != nb)
-    throw InputError("bodies", "the body arrays differ in length");
-  // Properties from the templates, exactly as add_body makes them.
+  // The state from `s`, the rest from the templates, exactly as add_body makes it.
   Bodies& o = w.bodies_;
   Spheres& sp = w.spheres_;
-  for (std::size_t k = 0; k < nb; ++k) {
-    if (b.template_id[k] >= w.templates_.size())
-      throw InputError("bodies.template_id", "no such body template");
-    const BodyTemplate& t = w.templates_[b.template_id[k]];
-    o.mass.push_back(t.mass);
-    o.principal_inertia.push_back(t.principal_inertia);
-    o.inverse_mass.push_back(1 / t.mass);
-    o.inverse_inertia.push_back(t.principal_inertia.cwiseInverse());
-    o.rotation_kind.push_back(rotation_kind(t));
-    for (const auto& cs : t.spheres) {
-      sp.body.push_back(static_cast<Index>(k));
-      sp.offset.push_back(cs.offset);
-      sp.radius.push_back(cs.radius);
-      sp.body_mass.push_back(t.mass);
-    }
-    o.first_sphere.push_back(static_cast<Index>(sp.body.size()));
+  const std::size_t nb = s.bodies.id.size();
+  for (const Index t : s.bodies.template_id) {
+    if (t >= w.templates_.size()) throw InputError("bodies.template_id", "no such body template");
+    o.first_sphere.push_back(o.first_sphere.back() + static_cast<Index>(w.templates_[t].spheres.size()));
   }
-  o.position = std::move(b.position);
-  o.orientation = std::move(b.orientation);
-  o.velocity = std::move(b.velocity);
-  o.angular_momentum = std::move(b.angular_momentum);
-  o.id = std::move(b.id);
-  o.template_id = std::move(b.template_id);
-  o.angular_velocity = std::move(b.angular_velocity);
-  o.force = std::move(b.force);
-  o.torque = std::move(b.torque);
-  const Spheres& ss = s.spheres;
-  const std::size_t ns = sp.body.size();
-  if (ss.position.size() != ns || ss.velocity.size() != ns || ss.omega.size() != ns ||
-      ss.force.size() != ns || ss.torque.size() != ns)
-    throw InputError("spheres", "the sphere arrays do not match the bodies' templates");
-  sp.position = ss.position;
-  sp.velocity = ss.velocity;
-  sp.omega = ss.omega;
-  sp.force = ss.force;
-  sp.torque = ss.torque;
+  const std::size_t ns = o.first_sphere.back();
+  for_each_column(
+      [&](const auto& c) {
+        if ((s.bodies.*c.array).size() != nb) throw InputError("bodies", "the body arrays differ in length");
+        o.*c.array = std::move(s.bodies.*c.array);
+      },
+      body_state_columns);
+  for_each_column(
+      [&](const auto& c) {
+        if ((s.spheres.*c.array).size() != ns)
+          throw InputError("spheres", "the sphere arrays do not match the bodies' templates");
+        sp.*c.array = std::move(s.spheres.*c.array);
+      },
+      sphere_state_columns);
+  resize_columns(o, nb, body_template_columns);
+  resize_columns(sp, ns, sphere_template_columns);
+  for (std::size_t k = 0; k < nb; ++k)
+    set_template_columns(o, sp, static_cast<Index>(k), w.templates_[o.template_id[k]]);
   w.walls_ = std::move(s.walls);
   w.stats_ = s.stats;
   w.time_ = s.time;

@@ -53,9 +53,8 @@ struct TimeStepCheck {
 };
 
 /// Everything that determines how a World continues, for checkpoints (dem/io/checkpoint.hpp).
-/// Of `bodies`, only the state, angular_velocity, force, torque, id and template_id are read
-/// back by World::restore; of `spheres`, position, velocity, omega, force and torque. The rest
-/// (masses, inertias, sphere offsets and radii) follows from the templates.
+/// Of `bodies` and `spheres`, World::restore reads back only the arrays of body_state_columns and
+/// sphere_state_columns (dem/particles.hpp); the rest follows from the templates.
 struct WorldState {
   WorldSettings settings;
   std::vector<BodyTemplate> templates;

@@ -61,6 +61,20 @@ void write_indices(Hdf5Group& g, const std::string& name, const std::vector<T>& 
   g.write_dataset<std::int64_t>(name, out, columns);
 }
 
+// One array of body_state_columns or sphere_state_columns as its dataset.
+void write_column(Hdf5Group& g, std::string_view name, const std::vector<Index>& v) {
+  write_indices(g, std::string(name), v, 0);
+}
+void write_column(Hdf5Group& g, std::string_view name, const std::vector<Vec3>& v) {
+  write_vec3(g, std::string(name), v);
+}
+void write_column(Hdf5Group& g, std::string_view name, const std::vector<Quat>& v) {
+  std::vector<double> q;
+  q.reserve(4 * v.size());
+  for (const Quat& o : v) q.insert(q.end(), {o.w(), o.x(), o.y(), o.z()});
+  g.write_dataset<double>(std::string(name), q, 4);
+}
+
 std::string join(const std::vector<std::string>& names) {
   std::string s;
   for (const auto& n : names) s += (s.empty() ? "" : ",") + n;
@@ -131,6 +145,24 @@ public:
       out.push_back(static_cast<Index>(x));
     }
     return out;
+  }
+
+  // One array of body_state_columns or sphere_state_columns, of `rows` entries.
+  void column(const Hdf5Group& g, std::string_view name, std::size_t rows, std::vector<Index>& out) const {
+    out = indices(g, std::string(name), 1, std::numeric_limits<Index>::max());
+    if (out.size() != rows)
+      fail(g.path() + "/" + std::string(name),
+           "holds " + std::to_string(out.size()) + " values, expected " + std::to_string(rows));
+  }
+  void column(const Hdf5Group& g, std::string_view name, std::size_t rows, std::vector<Vec3>& out) const {
+    out = vec3s(g, std::string(name), rows);
+  }
+  void column(const Hdf5Group& g, std::string_view name, std::size_t rows, std::vector<Quat>& out) const {
+    const auto q = doubles(g, std::string(name), rows, 4);
+    out.clear();
+    out.reserve(rows);
+    for (std::size_t k = 0; k < rows; ++k)
+      out.emplace_back(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]);
   }
 
   Vec3 vec3_attribute(const Hdf5Object& o, const std::string& name) const {
@@ -262,26 +294,12 @@ std::string file_image(const WorldState& s, const std::string& path, std::string
     g.set_attribute("bounding_radius", t.bounding_radius);
   }
 
-  const Bodies& b = s.bodies;
   Hdf5Group bodies = root.create_group("bodies");
-  write_indices(bodies, "id", b.id, 0);
-  write_indices(bodies, "template_id", b.template_id, 0);
-  write_vec3(bodies, "position", b.position);
-  std::vector<double> q;
-  for (const Quat& o : b.orientation) q.insert(q.end(), {o.w(), o.x(), o.y(), o.z()});
-  bodies.write_dataset<double>("orientation", q, 4);
-  write_vec3(bodies, "velocity", b.velocity);
-  write_vec3(bodies, "angular_momentum", b.angular_momentum);
-  write_vec3(bodies, "angular_velocity", b.angular_velocity);
-  write_vec3(bodies, "force", b.force);
-  write_vec3(bodies, "torque", b.torque);
-
+  for_each_column([&](const auto& c) { write_column(bodies, c.name, s.bodies.*c.array); },
+                  body_state_columns);
   Hdf5Group spheres = root.create_group("spheres");
-  write_vec3(spheres, "position", s.spheres.position);
-  write_vec3(spheres, "velocity", s.spheres.velocity);
-  write_vec3(spheres, "omega", s.spheres.omega);
-  write_vec3(spheres, "force", s.spheres.force);
-  write_vec3(spheres, "torque", s.spheres.torque);
+  for_each_column([&](const auto& c) { write_column(spheres, c.name, s.spheres.*c.array); },
+                  sphere_state_columns);
 
   Hdf5Group walls = root.create_group("walls");
   walls.set_attribute("count", static_cast<double>(s.walls.size()));
@@ -327,27 +345,16 @@ WorldState read_state(const Reader& r, const Hdf5Group& root) {
 
   const Hdf5Group bodies = root.open_group("bodies");
   Bodies& b = s.bodies;
-  b.id = r.indices(bodies, "id", 1, std::numeric_limits<Index>::max());
-  b.template_id = r.indices(bodies, "template_id", 1, nt);
-  const std::size_t nb = b.id.size();
-  b.position = r.vec3s(bodies, "position", nb);
-  const auto q = r.doubles(bodies, "orientation", nb, 4);
-  for (std::size_t k = 0; k < nb; ++k)
-    b.orientation.emplace_back(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]);
-  b.velocity = r.vec3s(bodies, "velocity", nb);
-  b.angular_momentum = r.vec3s(bodies, "angular_momentum", nb);
-  b.angular_velocity = r.vec3s(bodies, "angular_velocity", nb);
-  b.force = r.vec3s(bodies, "force", nb);
-  b.torque = r.vec3s(bodies, "torque", nb);
+  const std::size_t nb = bodies.open_dataset("id").rows();
+  for_each_column([&](const auto& c) { r.column(bodies, c.name, nb, b.*c.array); }, body_state_columns);
+  for (const Index t : b.template_id)
+    if (t >= nt) r.fail(bodies.path() + "/template_id", "index out of range");
 
   std::size_t ns = 0;
   for (const Index t : b.template_id) ns += s.templates[t].spheres.size();
   const Hdf5Group spheres = root.open_group("spheres");
-  s.spheres.position = r.vec3s(spheres, "position", ns);
-  s.spheres.velocity = r.vec3s(spheres, "velocity", ns);
-  s.spheres.omega = r.vec3s(spheres, "omega", ns);
-  s.spheres.force = r.vec3s(spheres, "force", ns);
-  s.spheres.torque = r.vec3s(spheres, "torque", ns);
+  for_each_column([&](const auto& c) { r.column(spheres, c.name, ns, s.spheres.*c.array); },
+                  sphere_state_columns);
 
   const Hdf5Group walls = root.open_group("walls");
   const std::size_t nw = r.size_attribute(walls, "count", 32);

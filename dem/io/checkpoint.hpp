@@ -12,10 +12,11 @@
 //                   datasets parallel_threshold, reorder_interval (1) int64
 //   /templates      attribute count; <000000...>: sphere_offset (k, 3), sphere_radius (k);
 //                   attributes mass, principal_inertia (3), bounding_radius
-//   /bodies         in memory order: id, template_id (N) int64; position, velocity,
-//                   angular_momentum, angular_velocity, force, torque (N, 3);
-//                   orientation (N, 4) w, x, y, z
-//   /spheres        position, velocity, omega, force, torque (M, 3): the rest follows from bodies
+//   /bodies         body_state_columns (dem/particles.hpp), in memory order: id, template_id (N)
+//                   int64; position, velocity, angular_momentum, angular_velocity, force, torque
+//                   (N, 3); orientation (N, 4) w, x, y, z
+//   /spheres        sphere_state_columns: position, velocity, omega, force, torque (M, 3); the
+//                   rest follows from the bodies' templates
 //   /walls          attribute count; <000000...>: attributes name, kind ("plane" | "cylinder"),
 //                   the shape's fields, velocity (3), friction_sliding, friction_rolling, active,
 //                   band_z_min, band_z_max, load_force (3), load_contacts, load_band_radial_force

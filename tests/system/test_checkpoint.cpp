@@ -10,6 +10,7 @@
 
 #include <doctest/doctest.h>
 
+#include <bit>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -31,6 +32,55 @@ namespace {
 
 template <class T> bool same_array(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+/// Everything an HDF5 file holds, as text: each group, dataset and attribute with its values
+/// (doubles as bit patterns), in creation order. Two saves of one state differ in their bytes
+/// (HDF5 stamps objects with the time), never in this.
+void put_content(std::ostringstream& o, const Hdf5Object& x) {
+  for (const auto& a : x.attribute_names()) {
+    o << x.path() << '@' << a << ':';
+    try {
+      o << '"' << x.string_attribute(a) << '"';
+    } catch (const Hdf5Error&) {
+      for (const double v : x.double_array_attribute(a)) o << ' ' << std::bit_cast<std::uint64_t>(v);
+    }
+    o << '\n';
+  }
+}
+
+void put_content(std::ostringstream& o, const Hdf5Group& g) {
+  put_content(o, static_cast<const Hdf5Object&>(g));
+  for (const auto& c : g.children()) {
+    try {
+      put_content(o, g.open_group(c));
+      continue;
+    } catch (const Hdf5Error&) { // a dataset
+    }
+    const Hdf5Dataset d = g.open_dataset(c);
+    put_content(o, static_cast<const Hdf5Object&>(d));
+    o << d.path() << ':';
+    if (d.is_string()) {
+      o << '"' << d.read_string() << "\"\n";
+      continue;
+    }
+    for (const auto e : d.shape()) o << ' ' << e;
+    o << " |";
+    if (d.element_type() == ElementType::float64)
+      for (const double v : d.read<double>()) o << ' ' << std::bit_cast<std::uint64_t>(v);
+    else if (d.element_type() == ElementType::int64)
+      for (const auto v : d.read<std::int64_t>()) o << ' ' << v;
+    else
+      for (const auto v : d.read<std::int32_t>()) o << ' ' << v;
+    o << '\n';
+  }
+}
+
+std::string file_content(const std::string& path) {
+  const Hdf5File f = Hdf5File::open(path);
+  std::ostringstream o;
+  put_content(o, f.root());
+  return o.str();
 }
 
 ContactModel eepa_model() {
@@ -319,4 +369,20 @@ TEST_CASE("checkpoint refuses damaged and foreign files, naming them") {
 
   rejects(good, hertz_model(), "another contact law");
   CHECK(same_bytes(state_bytes(load_checkpoint(good, eepa_model()).world), state_bytes(w)));
+}
+
+TEST_CASE("checkpoint format: a file of format 1 written before the column lists loads and saves as it was") {
+  // 8 EEPA paired particles landed in a mould with a reading band, 12,000 steps, written by the
+  // code of commit 94bc629, before the body and sphere arrays were declared once (issue 27).
+  const std::string old = std::string(CALIDEM_SOURCE_DIR) + "/tests/system/data/checkpoint_v1.h5";
+  Restored r = load_checkpoint(old, eepa_model());
+  REQUIRE(r.world.bodies().size() == 8);
+  CHECK(r.world.contact_stats().sphere_contacts > 10);
+  CHECK(r.world.wall(1).load.band_radial_force > 0);
+  TempDir dir;
+  const std::string again = dir.file("again.h5");
+  save_checkpoint(r.world, again, r.run_config_json, r.rng_state);
+  const std::string before = file_content(old), after = file_content(again);
+  CHECK(before.find("/bodies/orientation") != std::string::npos);
+  CHECK(after == before);
 }
