@@ -331,12 +331,8 @@ private:
           const Vec3 f = -wall_force_[w][i]; // the particle pushes the wall
           l.force += f;
           ++l.contacts;
-          if (const auto* c = std::get_if<CylinderWall>(&wall.shape);
-              c && s.position[i].z() >= wall.band_z_min && s.position[i].z() <= wall.band_z_max) {
-            const double dx = s.position[i].x() - c->centre_x, dy = s.position[i].y() - c->centre_y;
-            const double rho = std::sqrt(dx * dx + dy * dy);
-            if (rho > 0) l.band_radial_force += (f.x() * dx + f.y() * dy) / rho;
-          }
+          if (const auto* c = std::get_if<CylinderWall>(&wall.shape); c && wall.sensor.senses(s.position[i]))
+            l.sensed_normal_force += outward_component(*c, s.position[i], f);
         }
         wall_partial_[static_cast<std::size_t>(b) * nw + w] = l;
       }
@@ -347,7 +343,7 @@ private:
         const WallLoad& l = wall_partial_[k * nw + w];
         total.force += l.force;
         total.contacts += l.contacts;
-        total.band_radial_force += l.band_radial_force;
+        total.sensed_normal_force += l.sensed_normal_force;
       }
       walls[w].load = total;
     }

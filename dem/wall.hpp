@@ -5,6 +5,8 @@
 #include "dem/contact/contact_law.hpp"
 #include "dem/types.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <variant>
 
@@ -22,12 +24,29 @@ struct CylinderWall {
   double z_min, z_max;       // m, extent (moves with the wall's velocity)
 };
 
+/// A part of a wall that reads the pressure on it, given as data by whoever measures (a lab
+/// cell reads a mould's lateral stress over part of its height): the contacts of spheres whose
+/// centre lies at heights [z_min, z_max]. Cylinders only (a plane's load force is its pressure).
+struct WallSensor {
+  double z_min = -1e300, z_max = 1e300; // m, world z; the default senses the whole wall
+
+  bool senses(const Vec3& centre) const { return centre.z() >= z_min && centre.z() <= z_max; }
+};
+
 struct WallLoad {
   Vec3 force = Vec3::Zero(); // N, exerted by the particles on the wall
   int contacts = 0;
-  // Cylinder only: radial (outward) force on the band [band_z_min, band_z_max].
-  double band_radial_force = 0; // N
+  // Cylinder only: the outward (radial) force of the contacts the sensor senses.
+  double sensed_normal_force = 0; // N
 };
+
+/// The outward component of `f`, a force on the cylinder from a sphere centred at x: along the
+/// radius through x. Zero on the axis, where no radius is defined.
+inline double outward_component(const CylinderWall& w, const Vec3& x, const Vec3& f) {
+  const double dx = x.x() - w.centre_x, dy = x.y() - w.centre_y;
+  const double rho = std::sqrt(dx * dx + dy * dy);
+  return rho > 0 ? (f.x() * dx + f.y() * dy) / rho : 0.0;
+}
 
 struct Wall {
   std::string name;
@@ -35,8 +54,7 @@ struct Wall {
   Vec3 velocity = Vec3::Zero(); // m/s, prescribed translation
   FrictionCoefficients friction;
   bool active = true;
-  // Height band over which a cylinder reports its lateral pressure (m, world z).
-  double band_z_min = -1e300, band_z_max = 1e300;
+  WallSensor sensor;
   WallLoad load; // of the last force evaluation
 
   void translate(const Vec3& d) {
@@ -54,12 +72,13 @@ struct Wall {
         shape);
   }
 
-  /// Mean radial pressure (Pa) on the cylinder band, from the last force evaluation.
-  double band_pressure() const {
+  /// Mean outward pressure (Pa) on the sensed part of a cylinder (the sensor's heights within the
+  /// wall's), from the last force evaluation; 0 for a plane or an empty part.
+  double sensed_pressure() const {
     const auto* c = std::get_if<CylinderWall>(&shape);
     if (!c) return 0;
-    const double lo = std::max(band_z_min, c->z_min), hi = std::min(band_z_max, c->z_max);
-    return hi > lo ? load.band_radial_force / (2 * pi * c->radius * (hi - lo)) : 0;
+    const double lo = std::max(sensor.z_min, c->z_min), hi = std::min(sensor.z_max, c->z_max);
+    return hi > lo ? load.sensed_normal_force / (2 * pi * c->radius * (hi - lo)) : 0;
   }
 };
 

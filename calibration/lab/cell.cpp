@@ -96,7 +96,7 @@ double Cell::bottom_stress() const {
   return -world_.wall(base_wall).load.force.z() / area_;
 }
 double Cell::lateral_stress() const {
-  return world_.wall(mould_wall).band_pressure();
+  return world_.wall(mould_wall).sensed_pressure();
 }
 
 void Cell::place_platen(double gap) {
@@ -124,8 +124,8 @@ bool Cell::platen_placed() const {
 void Cell::update_band() {
   const double h = platen_placed() ? platen_z() : packing_top();
   auto& m = world_.wall(mould_wall);
-  m.band_z_min = 0.5 * (1 - band_fraction_) * h;
-  m.band_z_max = 0.5 * (1 + band_fraction_) * h;
+  m.sensor.z_min = 0.5 * (1 - band_fraction_) * h;
+  m.sensor.z_max = 0.5 * (1 + band_fraction_) * h;
 }
 
 int rain_fill(Cell& cell, const TestSpec& spec, dem::Rng& rng,

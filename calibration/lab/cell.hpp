@@ -44,8 +44,9 @@ public:
   void remove_mould();
   bool mould_present() const;
   bool platen_placed() const;
-  /// Puts the lateral reading band on the central `lateral_band` fraction of the sample: between
-  /// the platens once the top one is placed (cheap, every step), else of the packing (O(N)).
+  /// Puts the lateral reading band (the mould's WallSensor) on the central `lateral_band` fraction
+  /// of the sample: between the platens once the top one is placed (cheap, every step), else of
+  /// the packing (O(N)).
   void update_band();
 
   static constexpr std::size_t base_wall = 0, mould_wall = 1, platen_wall = 2;

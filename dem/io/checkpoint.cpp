@@ -229,11 +229,12 @@ void write_wall(Hdf5Group g, const Wall& w) {
   g.set_attribute("friction_sliding", w.friction.sliding);
   g.set_attribute("friction_rolling", w.friction.rolling);
   g.set_attribute("active", w.active ? 1.0 : 0.0);
-  g.set_attribute("band_z_min", w.band_z_min);
-  g.set_attribute("band_z_max", w.band_z_max);
+  // The sensor's and its force's names from before they were generic: existing files load.
+  g.set_attribute("band_z_min", w.sensor.z_min);
+  g.set_attribute("band_z_max", w.sensor.z_max);
   g.set_attribute("load_force", span3(w.load.force));
   g.set_attribute("load_contacts", static_cast<double>(w.load.contacts));
-  g.set_attribute("load_band_radial_force", w.load.band_radial_force);
+  g.set_attribute("load_band_radial_force", w.load.sensed_normal_force);
 }
 
 Wall read_wall(const Reader& r, const Hdf5Group& g) {
@@ -252,11 +253,11 @@ Wall read_wall(const Reader& r, const Hdf5Group& g) {
   w.velocity = r.vec3_attribute(g, "velocity");
   w.friction = {g.double_attribute("friction_sliding"), g.double_attribute("friction_rolling")};
   w.active = g.double_attribute("active") != 0;
-  w.band_z_min = g.double_attribute("band_z_min");
-  w.band_z_max = g.double_attribute("band_z_max");
+  w.sensor.z_min = g.double_attribute("band_z_min");
+  w.sensor.z_max = g.double_attribute("band_z_max");
   w.load.force = r.vec3_attribute(g, "load_force");
   w.load.contacts = static_cast<int>(r.size_attribute(g, "load_contacts", std::numeric_limits<int>::max()));
-  w.load.band_radial_force = g.double_attribute("load_band_radial_force");
+  w.load.sensed_normal_force = g.double_attribute("load_band_radial_force");
   return w;
 }
 

@@ -19,7 +19,8 @@
 //                   rest follows from the bodies' templates
 //   /walls          attribute count; <000000...>: attributes name, kind ("plane" | "cylinder"),
 //                   the shape's fields, velocity (3), friction_sliding, friction_rolling, active,
-//                   band_z_min, band_z_max, load_force (3), load_contacts, load_band_radial_force
+//                   band_z_min, band_z_max (the sensor), load_force (3), load_contacts,
+//                   load_band_radial_force (the load's sensed_normal_force)
 //   /contacts       attributes value_names (comma-separated, e.g. "normal.max_overlap,..."),
 //                   sphere_contacts, wall_contacts, max_relative_overlap (the last ContactStats);
 //                   pairs (P, 2) int64 sphere indices i < j; pair_values (P, V);

@@ -202,8 +202,8 @@ struct RunRecord::Impl {
         g.set_attribute("kind", "cylinder");
         g.set_attribute("radius", cyl.radius);
         g.set_attribute("height", cyl.z_max - cyl.z_min);
-        g.set_attribute("band_z_min", w.band_z_min);
-        g.set_attribute("band_z_max", w.band_z_max);
+        g.set_attribute("band_z_min", w.sensor.z_min);
+        g.set_attribute("band_z_max", w.sensor.z_max);
         c.band_pressure = appendable<double>(g, "band_pressure", 0, "Pa", ch);
       }
       o.wall_columns.push_back(std::move(c));
@@ -245,7 +245,7 @@ struct RunRecord::Impl {
       c.position.push(wall_position(w));
       c.force.push(w.load.force);
       c.contacts.pending.push_back(w.load.contacts);
-      if (c.band_pressure) c.band_pressure->pending.push_back(w.band_pressure());
+      if (c.band_pressure) c.band_pressure->pending.push_back(w.sensed_pressure());
     }
     last_row_step = world.step_count();
     ++rows;

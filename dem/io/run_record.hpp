@@ -19,11 +19,12 @@
 //     walls/<name>                   one group per wall, in the World's wall order
 //         attributes: name (the Wall::name as given), index (position in World::walls()),
 //                     kind ("plane" | "cylinder"); plane: normal (3, unit vector);
-//                     cylinder: radius (m), height (m, z_max - z_min), band_z_min, band_z_max (m)
+//                     cylinder: radius (m), height (m, z_max - z_min), band_z_min, band_z_max (m,
+//                     its WallSensor)
 //       position             (n, 3)  m, the plane's point, or the cylinder's (centre_x, centre_y, z_min)
 //       force                (n, 3)  N, exerted by the particles on the wall
 //       contacts             (n)     1, int64
-//       band_pressure        (n)     Pa, cylinders only: mean radial pressure on the band
+//       band_pressure        (n)     Pa, cylinders only: Wall::sensed_pressure()
 //   /snapshots/<000000, 000001...>   written by snapshot() (and by sample() if snapshot_interval > 0)
 //       attributes: time (s), step (World::step_count(), as a double)
 //     Rows are in the bodies' insertion order (Bodies::id), whatever order the kernel keeps them

@@ -183,8 +183,8 @@ TEST_CASE("checkpoint round trip: every field comes back bitwise") {
   World w = eepa_bed();
   w.run(8000);
   w.wall(1).velocity = Vec3(0, 0, 1e-3);
-  w.wall(1).band_z_min = 1e-3;
-  w.wall(1).band_z_max = 3e-3;
+  w.wall(1).sensor.z_min = 1e-3;
+  w.wall(1).sensor.z_max = 3e-3;
   w.run(100);
   w.wall(0).active = false; // pending: the next step prepares again
   std::mt19937_64 rng(99);
@@ -274,11 +274,11 @@ TEST_CASE("checkpoint round trip: every field comes back bitwise") {
     CHECK(x.friction.sliding == y.friction.sliding);
     CHECK(x.friction.rolling == y.friction.rolling);
     CHECK(x.active == y.active);
-    CHECK(x.band_z_min == y.band_z_min);
-    CHECK(x.band_z_max == y.band_z_max);
+    CHECK(x.sensor.z_min == y.sensor.z_min);
+    CHECK(x.sensor.z_max == y.sensor.z_max);
     CHECK(x.load.force == y.load.force);
     CHECK(x.load.contacts == y.load.contacts);
-    CHECK(x.load.band_radial_force == y.load.band_radial_force);
+    CHECK(x.load.sensed_normal_force == y.load.sensed_normal_force);
   }
 
   CHECK(v.contact_stats().sphere_contacts == w.contact_stats().sphere_contacts);
@@ -372,13 +372,13 @@ TEST_CASE("checkpoint refuses damaged and foreign files, naming them") {
 }
 
 TEST_CASE("checkpoint format: a file of format 1 written before the column lists loads and saves as it was") {
-  // 8 EEPA paired particles landed in a mould with a reading band, 12,000 steps, written by the
+  // 8 EEPA paired particles landed in a mould with a sensor band, 12,000 steps, written by the
   // code of commit 94bc629, before the body and sphere arrays were declared once (issue 27).
   const std::string old = std::string(CALIDEM_SOURCE_DIR) + "/tests/system/data/checkpoint_v1.h5";
   Restored r = load_checkpoint(old, eepa_model());
   REQUIRE(r.world.bodies().size() == 8);
   CHECK(r.world.contact_stats().sphere_contacts > 10);
-  CHECK(r.world.wall(1).load.band_radial_force > 0);
+  CHECK(r.world.wall(1).load.sensed_normal_force > 0);
   TempDir dir;
   const std::string again = dir.file("again.h5");
   save_checkpoint(r.world, again, r.run_config_json, r.rng_state);

@@ -81,16 +81,16 @@ TEST_CASE("the cylinder wall confines and reports its radial pressure") {
   World w(ContactModel{hertz_mindlin(0.5), {0.5, 0.0}}, settings(1e-6));
   w.add_template(make_sphere(R, 2500));
   Wall c = cylinder_wall("mould", {0, 0, 5e-3, -1, 1}, {0.0, 0.0});
-  c.band_z_min = -1e-3;
-  c.band_z_max = 1e-3;
+  c.sensor.z_min = -1e-3;
+  c.sensor.z_max = 1e-3;
   const std::size_t cyl = w.add_wall(c);
   w.add_body(0, Vec3(5e-3 - R + 1e-5, 0, 0)); // pressed 10 um into the wall at +x
   w.step();
   const double es = effective_youngs_modulus(table2_material);
   const double fn = 4.0 / 3.0 * es * std::sqrt(R) * std::pow(1e-5, 1.5);
   CHECK(w.wall(cyl).load.force.x() == doctest::Approx(fn).epsilon(1e-3));
-  CHECK(w.wall(cyl).band_pressure() ==
-        doctest::Approx(w.wall(cyl).load.band_radial_force / (2 * pi * 5e-3 * 2e-3)));
+  CHECK(w.wall(cyl).sensed_pressure() ==
+        doctest::Approx(w.wall(cyl).load.sensed_normal_force / (2 * pi * 5e-3 * 2e-3)));
   CHECK(w.bodies().velocity[0].x() < 0); // pushed back towards the axis
 }
 

@@ -39,8 +39,8 @@ World falling_bed() {
   const Index t = w.add_template(make_sphere(0.85e-3, 4150));
   w.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {0.5, 0.0}));
   Wall mould = cylinder_wall("mould", {0, 0, 5e-3, -1e-3, 2e-2}, {0.0, 0.0});
-  mould.band_z_min = 0;
-  mould.band_z_max = 3e-3;
+  mould.sensor.z_min = 0;
+  mould.sensor.z_max = 3e-3;
   w.add_wall(mould);
   Rng rng(3);
   for (const auto& p : random_placements({0, 0, 5e-3, 0.9e-3, 1.0e-2}, w.templates()[t], 50, 1e-5, rng))
@@ -126,7 +126,7 @@ TEST_CASE("run record: samples at the interval, the World's values exactly, snap
       expected.push_back({w.time(), static_cast<std::int64_t>(w.step_count()), w.kinetic_energy(),
                           w.coordination_number(), w.wall(0).load.force,
                           Vec3(0, 0, std::get<CylinderWall>(w.wall(1).shape).z_min),
-                          w.wall(1).band_pressure(), w.wall(0).load.contacts});
+                          w.wall(1).sensed_pressure(), w.wall(0).load.contacts});
     if (record.snapshots() > snaps) snapshot_times.push_back(w.time());
     if (record.sample(w)) twice = true; // the same step is never recorded twice
     if (i == steps / 2) {

@@ -51,7 +51,7 @@ inline std::vector<double> state_bytes(const World& w) {
   }
   for (const auto& wall : w.walls()) {
     for (int k = 0; k < 3; ++k) out.push_back(wall.load.force[k]);
-    out.push_back(wall.load.band_radial_force);
+    out.push_back(wall.load.sensed_normal_force);
   }
   out.push_back(w.time());
   return out;
