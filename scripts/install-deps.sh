@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages calidem builds and tests with (only those missing); matplotlib
 # and numpy draw the report figures (calidem plot, scripts/plot_report.py), h5py reads calibration
-# histories for them; strace injects the kills and I/O errors of the fault tests; mkdocs builds the
+# histories for them; jsonschema checks the report files against their schemas (docs/schemas/; test
+# cli:report-schemas); strace injects the kills and I/O errors of the fault tests; mkdocs builds the
 # documentation site (docs/, mkdocs.yml; test cli:docs-site).
 set -euo pipefail
 packages=(build-essential cmake ninja-build git libeigen3-dev libnlopt-cxx-dev libhdf5-dev nlohmann-json3-dev
-          doctest-dev libcli11-dev libssl-dev strace clang-format python3-matplotlib python3-numpy python3-h5py mkdocs)
+          doctest-dev libcli11-dev libssl-dev strace clang-format python3-matplotlib python3-numpy python3-h5py
+          python3-jsonschema mkdocs)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -255,3 +255,11 @@ add_test(NAME cli:report-curves-file
          COMMAND sh -c "CALIDEM_PYTHON=/nonexistent '$<TARGET_FILE:calidem>' report '${PLOT_DATA}/study.json' --runs '${PLOT_DATA}' --output '${PLOT_WORK}/curves' >/dev/null && \$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_curves_file.py' '${PLOT_DATA}/a' '${PLOT_WORK}/curves/a'"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli:report-curves-file PROPERTIES LABELS cli)
+
+# Every committed report file, and what calidem report, map and predict write now from the test
+# data, against the JSON Schema of its format (docs/schemas/); the schemas must reject broken
+# copies (needs python3-jsonschema).
+add_test(NAME cli:report-schemas
+         COMMAND sh -c "\$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_schemas.py' '${PROJECT_SOURCE_DIR}' '$<TARGET_FILE:calidem>' '${PLOT_WORK}/schemas'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli:report-schemas PROPERTIES LABELS cli)
