@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Every report file calidem commits (reports/, tests/cli/data/) against the JSON Schema of its
 format (docs/schemas/, docs/file-formats.md "Report file schemas"), and, given the program, the
-files it writes now from the test data (calidem report, map and predict, which compute nothing).
+files it writes now from the test data (calidem report, map and predict, which compute nothing,
+and calibrate and sensitivity with the stand-in model).
 A file of no known format fails, so that a new format gets a schema. Then the schemas must reject
 broken copies of a valid file of each format (a required key removed, a value mistyped, an
 unknown key, another version), so that a schema that accepts anything fails too.
@@ -11,6 +12,7 @@ import copy
 import glob
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -61,7 +63,9 @@ def format_of(doc):
 
 
 def errors_of(name, doc):
-    return sorted(validators[name].iter_errors(doc), key=lambda e: list(e.absolute_path))
+    # A property that fails its own schema also reads as unevaluated: the cause first.
+    return sorted(validators[name].iter_errors(doc),
+                  key=lambda e: (e.validator == "unevaluatedProperties", [str(p) for p in e.absolute_path]))
 
 
 def where(e):
@@ -75,19 +79,28 @@ data = os.path.join(source, "tests", "cli", "data")
 files += [f for f in sorted(glob.glob(os.path.join(data, "**", "*.json"), recursive=True))
           if os.path.basename(f) not in not_reports and os.path.relpath(f, data) not in not_reports]
 
-if calidem:  # what the program writes now, from the test data
-    os.makedirs(work, exist_ok=True)
+if calidem:  # what the program writes now, from the test data (stand-in models: under a second)
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
     env = dict(os.environ, CALIDEM_PYTHON="/nonexistent")  # no figures
-    written_map = os.path.join(work, "map.json")
-    written_prediction = os.path.join(work, "predict.json")
+    w = lambda *p: os.path.join(work, *p)
+    with open(os.path.join(source, "studies", "sensitivity.json")) as f:
+        sensitivity = json.load(f)
+    sensitivity.update(name="schemas_standin", model="standin", morris={"trajectories": 2, "levels": 4, "seed": 1},
+                       lhs={"samples": 5, "seed": 2})
+    with open(w("sensitivity_study.json"), "w") as f:
+        json.dump(sensitivity, f)
     for args in (["report", os.path.join(data, "plot_report", "study.json"), "--runs",
-                  os.path.join(data, "plot_report"), "--output", os.path.join(work, "report")],
-                 ["map", os.path.join(data, "plot_calibration", "report.json"), "--output", written_map],
-                 ["predict", "--map", written_map, "--mc", "3", "--extrapolate", "1", "--output",
-                  written_prediction]):
-        subprocess.run([calidem] + args, env=env, check=True, stdout=subprocess.DEVNULL)
-    files += [os.path.join(work, "report", "report.json"), os.path.join(work, "report", "a", "summary.json"),
-              written_map, written_prediction]
+                  os.path.join(data, "plot_report"), "--output", w("report")],
+                 ["calibrate", os.path.join(data, "plot_calibration", "study.json"), "--runs", w("calibration_runs"),
+                  "--reports", w("calibration")],
+                 ["map", w("calibration", "report.json"), "--output", w("map.json")],
+                 ["predict", "--map", w("map.json"), "--mc", "3", "--extrapolate", "1", "--output", w("predict.json")],
+                 ["sensitivity", w("sensitivity_study.json"), "--runs", w("sensitivity_runs"), "--reports",
+                  w("sensitivity")]):
+        subprocess.run([calidem] + args, env=env, cwd=source, check=True, stdout=subprocess.DEVNULL)
+    files += [w("report", "report.json"), w("report", "a", "summary.json"), w("calibration", "report.json"),
+              w("map.json"), w("predict.json"), w("sensitivity", "sensitivity.json")]
 
 failed = 0
 valid = {}  # format -> a file of it that validates
