@@ -22,9 +22,10 @@ fit_flow_function, fit_bulk_density_k0 (when the misfit has bulk density or K0),
 (calidem map) gives moisture_map and map_summary.md; a sensitivity report (calidem sensitivity) gives
 sensitivity_morris, sensitivity_lhs and summary.md.
 
-Unfinished cases are marked "not finished" everywhere and never drawn as results. A malformed
-report is refused with exit status 2 and a message naming the file and the field; a missing
-plotting dependency gives exit status 1.
+Unfinished cases are marked "not finished" everywhere and never drawn as results. Each file is
+checked against the JSON Schema of its format (docs/schemas/; with python3-jsonschema) before it
+is read. A malformed report is refused with exit status 2 and a message naming the file and the
+field; a missing plotting dependency gives exit status 1.
 """
 import json
 import math
@@ -92,6 +93,65 @@ class Reader:
         return v
 
 
+# The definition of each file format (docs/file-formats.md "Report file schemas").
+SCHEMA_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "docs", "schemas")
+LAB_STUDY_SCHEMA = "calidem-lab-test-study-report"
+EPT_SUMMARY_SCHEMA = "calidem-ept-summary"
+_validators = {}
+
+
+def _validator(name):
+    """The validator of docs/schemas/<name>.schema.json; None where python3-jsonschema or the
+    schemas are missing (a copy of this script outside the source tree)."""
+    if name not in _validators:
+        _validators[name] = None
+        try:
+            import jsonschema
+        except ImportError:
+            return None
+        schemas = {}
+        for n in (name, "calidem-common"):
+            try:
+                with open(os.path.join(SCHEMA_DIR, n + ".schema.json"), encoding="utf-8") as f:
+                    schemas[n] = json.load(f)
+            except OSError:
+                return None
+        try:  # jsonschema >= 4.18
+            from referencing import Registry, Resource
+            registry = Registry().with_resources((s["$id"], Resource.from_contents(s)) for s in schemas.values())
+            _validators[name] = jsonschema.Draft202012Validator(schemas[name], registry=registry)
+        except ImportError:  # Debian 12: 4.10
+            resolver = jsonschema.RefResolver.from_schema(
+                schemas[name], store={s["$id"]: s for s in schemas.values()})
+            _validators[name] = jsonschema.Draft202012Validator(schemas[name], resolver=resolver)
+    return _validators[name]
+
+
+def check_schema(r, name):
+    """Checks the whole file against the schema of its format before anything reads it: the first
+    violation fails, naming the file and the field. Without the schema (see _validator) only the
+    reader's own checks apply."""
+    v = _validator(name)
+    if v is None:
+        return
+    # A property that fails its own schema also reads as unevaluated: name the cause first.
+    errors = sorted(v.iter_errors(r.root),
+                    key=lambda e: (e.validator == "unevaluatedProperties", [str(p) for p in e.absolute_path]))
+    if not errors:
+        return
+    e = errors[0]
+    path = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in e.absolute_path).lstrip(".")
+    if e.validator == "required":
+        key = next(k for k in e.validator_value if k not in e.instance)
+        path, what = (f"{path}.{key}" if path else key), "missing"
+    elif e.validator == "type":
+        kinds = e.validator_value if isinstance(e.validator_value, list) else [e.validator_value]
+        what = f"expected {' or '.join(kinds)}, got {json.dumps(e.instance)[:40]}"
+    else:
+        what = e.message[:200]
+    r.fail(path, f"{what} (schema docs/schemas/{name}.schema.json)")
+
+
 # ---------------------------------------------------------------------------------------------
 # Reading the report into plain data (all checks happen here, before anything is written)
 # ---------------------------------------------------------------------------------------------
@@ -151,6 +211,7 @@ def read_summary(path, case_name):
         raise ReportError(f"{path}: missing: the report says case '{case_name}' finished, so "
                           "`calidem report` should have copied its summary.json here")
     r = Reader(path)
+    check_schema(r, EPT_SUMMARY_SCHEMA)
     s = r.root
     fl = r.get(s, "fill_and_loading", "", "dict")
     out = {"loading": read_curve(r, fl, "loading", "fill_and_loading"), "levels": []}
@@ -255,6 +316,7 @@ def read_replicate_groups(r, groups):
 
 def read_report(path):
     r = Reader(path)
+    check_schema(r, LAB_STUDY_SCHEMA)
     rep = r.root
     folder = os.path.dirname(os.path.abspath(path))
     report = {"path": path, "folder": folder,
@@ -1618,6 +1680,7 @@ def plot_calibration_report(r, path):
         try:
             mr = Reader(map_path)
             if mr.root.get("format") == MAP_FORMAT:
+                check_schema(mr, MAP_FORMAT)
                 mp = (read_map(mr), "map.json")
         except ReportError as e:
             notes.append(f"the map beside the report is not drawn ({e})")
@@ -1680,6 +1743,7 @@ def main(argv):
         r = Reader(argv[1])
         fmt_name = r.root.get("format")
         if fmt_name in REPORT_KINDS:
+            check_schema(r, fmt_name)
             folder, written = REPORT_KINDS[fmt_name](r, argv[1])
             print(f"figures of {argv[1]} -> {folder}: " + ", ".join(os.path.basename(p) for p in written))
             return 0

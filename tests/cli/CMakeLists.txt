@@ -164,8 +164,15 @@ add_test(NAME cli:plot-missing-summary
          COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${PLOT_DATA}
                  -DWORK=${PLOT_WORK}/missing-summary -DDELETE=b/summary.json
                  "-DEXPECT_ERROR=b/summary.json: missing,case 'b' finished" -P ${CLI_DIR}/check_plot.cmake)
+# The whole report is checked against its schema (docs/schemas/) before it is read: a key the
+# figures do not use is still required (needs python3-jsonschema).
+add_test(NAME cli:plot-schema
+         COMMAND ${CMAKE_COMMAND} -DCALIDEM=$<TARGET_FILE:calidem> -DDATA=${PLOT_DATA}
+                 -DWORK=${PLOT_WORK}/schema -DREMOVE=units
+                 "-DEXPECT_ERROR=report.json: units: missing (schema docs/schemas/calidem-lab-test-study-report"
+                 -P ${CLI_DIR}/check_plot.cmake)
 set_tests_properties(cli:plot cli:report-plots cli:plot-not-json cli:plot-missing-field
-                     cli:plot-missing-summary PROPERTIES LABELS cli)
+                     cli:plot-missing-summary cli:plot-schema PROPERTIES LABELS cli)
 
 # Calibration, moisture-map and sensitivity reports (plot_report.py tells them by their "format";
 # the calibration history needs python3-h5py). data/plot_calibration: a tiny stand-in calibration
@@ -256,9 +263,9 @@ add_test(NAME cli:report-curves-file
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli:report-curves-file PROPERTIES LABELS cli)
 
-# Every committed report file, and what calidem report, map and predict write now from the test
-# data, against the JSON Schema of its format (docs/schemas/); the schemas must reject broken
-# copies (needs python3-jsonschema).
+# Every committed report file, and what calidem report, map, predict, and calibrate and
+# sensitivity with the stand-in model, write now from the test data, against the JSON Schema of
+# its format (docs/schemas/); the schemas must reject broken copies (needs python3-jsonschema).
 add_test(NAME cli:report-schemas
          COMMAND sh -c "\$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_schemas.py' '${PROJECT_SOURCE_DIR}' '$<TARGET_FILE:calidem>' '${PLOT_WORK}/schemas'"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
