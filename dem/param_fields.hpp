@@ -27,6 +27,7 @@ template <class P> struct Field {
   bool lower_open = false;                            // true: value must be > lower
   std::optional<double> default_value = std::nullopt; // nullopt: required
   std::string_view meaning = "";
+  bool upper_open = false; // true: value must be < upper
 };
 
 inline std::string format_number(double v) {
@@ -38,7 +39,7 @@ inline std::string format_number(double v) {
 
 template <class P> std::string describe_range(const Field<P>& f) {
   std::string lo = f.lower == -unbounded ? "(-inf" : (f.lower_open ? "(" : "[") + format_number(f.lower);
-  std::string hi = f.upper == unbounded ? "inf)" : format_number(f.upper) + "]";
+  std::string hi = f.upper == unbounded ? "inf)" : format_number(f.upper) + (f.upper_open ? ")" : "]");
   return lo + ", " + hi + (f.unit == "1" ? "" : " " + std::string(f.unit));
 }
 
@@ -46,7 +47,8 @@ template <class P> std::string describe_range(const Field<P>& f) {
 template <class P> void check_field(const Field<P>& f, double v, const std::string& where) {
   if (!std::isfinite(v)) throw InputError(where, "must be a finite number, got " + format_number(v));
   const bool low_ok = f.lower_open ? v > f.lower : v >= f.lower;
-  if (!low_ok || v > f.upper)
+  const bool high_ok = f.upper_open ? v < f.upper : v <= f.upper;
+  if (!low_ok || !high_ok)
     throw InputError(where,
                      "value " + format_number(v) + " is outside the allowed range " + describe_range(f));
 }

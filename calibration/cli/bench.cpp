@@ -5,6 +5,7 @@
 // The pour and settle are untimed; only the compression steps are timed.
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/options.hpp"
+#include "calibration/lab/spec.hpp"
 #include "dem/contact/material.hpp"
 #include "dem/insertion.hpp"
 #include "dem/io/checkpoint.hpp"
@@ -33,17 +34,11 @@ namespace {
 
 using namespace dem;
 
-// Seed paper, Table 2.
-constexpr double table2_radius = 0.85e-3; // m
-constexpr double table2_density = 4150;   // kg/m^3
-constexpr double table2_youngs = 6.13e6;  // Pa
-constexpr double table2_poisson = 0.225;  // 1
-constexpr double table2_k1 = 1.0e5;       // N/m^1.5
-constexpr double table2_k2 = 4.0e6;       // N/m^1.5
-constexpr double table2_sliding = 0.5;    // particle-particle
-constexpr double table2_rolling = 0.005;  // particle-particle
-constexpr double table2_platen_friction = 0.5;
-constexpr double table2_time_step = 2.5e-6; // s
+// Seed paper, Table 2: the full-fidelity lab preset.
+const lab::TestSpec& table2() {
+  static const lab::TestSpec t = lab::full_fidelity();
+  return t;
+}
 
 struct Workload {
   char name;
@@ -70,19 +65,17 @@ double resident_memory_mb() {
 }
 
 ContactModel model_for(const Workload& w) {
-  const ElasticMaterial mat{table2_youngs, table2_poisson};
-  MindlinTangential tangential{effective_shear_modulus(mat), 1, {}};
+  lab::ContactSpec c = table2().contact;
   if (w.name == 'A') {
+    const ElasticMaterial mat{c.youngs_modulus, c.poisson_ratio};
+    MindlinTangential tangential{effective_shear_modulus(mat), c.tangential_stiffness_multiplier, {}};
     const double beta = damping_ratio(0.5);
     tangential.damping = {beta};
     return {HertzMindlinLaw{HertzNormal{effective_youngs_modulus(mat), {beta}}, tangential},
-            {table2_sliding, 0.0}};
+            {c.sliding_friction, 0.0}};
   }
-  EepaParams p;
-  p.k1 = table2_k1;
-  p.k2 = table2_k2;
-  p.surface_energy = w.surface_energy;
-  return {EepaLaw{EepaDampedNormal{EepaNormal(p), {}}, tangential}, {table2_sliding, table2_rolling}};
+  c.surface_energy = w.surface_energy;
+  return lab::contact_model(c);
 }
 
 /// The 40 mm mould at 20,000 spheres; other sizes scale the diameter with N^(1/3) so the bed
@@ -103,23 +96,26 @@ Bed make_bed(const Workload& w) {
   const std::size_t bodies = pairs ? w.spheres / 2 : w.spheres;
   const double mould_radius = mould_radius_for(w);
   WorldSettings settings;
-  settings.time_step = pairs ? table2_time_step : 1e-5; // Hertz settles with a larger, still safe, step
+  settings.time_step =
+      pairs ? table2().protocol.time_step : 1e-5; // Hertz settles with a larger, still safe, step
   settings.domain_min = Vec3(-2 * mould_radius, -2 * mould_radius, -0.05);
   settings.domain_max = Vec3(2 * mould_radius, 2 * mould_radius, 2.0);
   Bed bed{World(model_for(w), settings), mould_radius};
   World& world = bed.world;
-  const BodyTemplate t = pairs ? make_paired_sphere(table2_radius, 1.5, table2_density)
-                               : make_sphere(table2_radius, table2_density);
+  const BodyTemplate t = pairs
+                             ? make_paired_sphere(table2().particles.radius, table2().particles.aspect_ratio,
+                                                  table2().particles.density)
+                             : make_sphere(table2().particles.radius, table2().particles.density);
   const Index tid = world.add_template(t);
 
-  world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {table2_platen_friction, 0.0}));
+  world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {table2().contact.platen_friction, 0.0}));
   world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1.0, 10.0}, {0.0, 0.0}));
 
   // Loose random placement (bounding-sphere packing fraction about 0.2), falling at 0.5 m/s.
   const double column = loose_column_height(t, bodies, mould_radius, 0.2);
   Rng rng(20261214);
   const auto placed = random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
-                                        t, bodies, 0.05 * table2_radius, rng);
+                                        t, bodies, 0.05 * table2().particles.radius, rng);
   if (placed.size() < bodies) throw std::runtime_error("bench: could not place all bodies");
   for (const auto& p : placed) world.add_body(tid, p.position, p.orientation, Vec3(0, 0, -0.5));
 
@@ -236,7 +232,7 @@ int run_bench(const BenchOptions& a) {
 
   Bed bed = settled_bed(w, a.bed);
   World& world = bed.world;
-  world.set_time_step(table2_time_step);
+  world.set_time_step(table2().protocol.time_step);
   if (a.skin) {
     const auto& radius = world.spheres().radius;
     world.set_skin(*a.skin * *std::min_element(radius.begin(), radius.end()));
@@ -246,7 +242,7 @@ int run_bench(const BenchOptions& a) {
   for (std::size_t s = 0; s < world.spheres().size(); ++s)
     top = std::max(top, world.spheres().position[s].z() + world.spheres().radius[s]);
   bed.platen = world.add_wall(plane_wall("top platen", Vec3(0, 0, top), -Vec3::UnitZ(),
-                                         {table2_platen_friction, 0.0}, Vec3(0, 0, -0.025)));
+                                         {table2().contact.platen_friction, 0.0}, Vec3(0, 0, -0.025)));
 
   const double n_spheres = static_cast<double>(world.spheres().size());
   for (std::size_t ti = 0; ti < threads.size(); ++ti) {
@@ -258,7 +254,7 @@ int run_bench(const BenchOptions& a) {
     std::printf("workload %c: %zu bodies, %zu spheres, %s, %llu steps of %.3g s, %d threads, %ld runs\n",
                 w.name, world.bodies().size(), world.spheres().size(),
                 w.name == 'A' ? "Hertz-Mindlin" : "EEPA (Table 2)", static_cast<unsigned long long>(steps),
-                table2_time_step, t, repeat);
+                table2().protocol.time_step, t, repeat);
     std::vector<TimedRun> runs;
     for (long r = 0; r < repeat; ++r) {
       const bool last = last_entry && r + 1 == repeat;

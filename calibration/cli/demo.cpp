@@ -3,7 +3,7 @@
 // cylinder and settle; progress and the final state are printed.
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/options.hpp"
-#include "dem/contact/material.hpp"
+#include "calibration/lab/spec.hpp"
 #include "dem/insertion.hpp"
 #include "dem/settle.hpp"
 #include "dem/world.hpp"
@@ -30,21 +30,16 @@ int run_demo(const DemoOptions& o) {
   const double sim_time = o.time;
   if (o.threads > 0) omp_set_num_threads(o.threads);
 
-  const double radius = 0.85e-3, density = 4150;
-  const ElasticMaterial mat{6.13e6, 0.225};
-  EepaParams p;
-  p.k1 = 1e5;
-  p.k2 = 4e6;
-  p.surface_energy = 8;
-  ContactModel model{
-      EepaLaw{EepaDampedNormal{EepaNormal(p), {}}, MindlinTangential{effective_shear_modulus(mat), 1, {}}},
-      {0.5, 0.005}};
+  // Seed paper Table 2: the full-fidelity lab preset.
+  const calidem::lab::TestSpec table2 = calidem::lab::full_fidelity();
+  const double radius = table2.particles.radius, density = table2.particles.density;
+  const ContactModel model = calidem::lab::contact_model(table2.contact);
   WorldSettings settings;
-  settings.time_step = 2.5e-6;
+  settings.time_step = table2.protocol.time_step;
   const double mould_radius = 0.010;
   World world(model, settings);
-  const Index tid = world.add_template(make_paired_sphere(radius, 1.5, density));
-  world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {0.5, 0.0}));
+  const Index tid = world.add_template(make_paired_sphere(radius, table2.particles.aspect_ratio, density));
+  world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {table2.contact.platen_friction, 0.0}));
   world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1, 1}, {0.0, 0.0}));
   Rng rng(static_cast<std::uint64_t>(o.seed));
   const auto& t = world.templates()[tid];
@@ -57,8 +52,8 @@ int run_demo(const DemoOptions& o) {
   const double settled_energy = 1e-5 * static_cast<double>(world.bodies().size()) / 10000.0;
   std::printf("demo: %zu paired particles (EEPA, surface energy %.1f J/m^2) rain into a %.0f mm cylinder "
               "until their kinetic energy is below %.2g J (at most %.2f s of simulated time, dt = %.2g s)\n",
-              world.bodies().size(), p.surface_energy, 2e3 * mould_radius, settled_energy, sim_time,
-              settings.time_step);
+              world.bodies().size(), table2.contact.surface_energy, 2e3 * mould_radius, settled_energy,
+              sim_time, settings.time_step);
   const auto t0 = std::chrono::steady_clock::now();
   const auto max_steps = static_cast<std::uint64_t>(sim_time / settings.time_step);
   const std::uint64_t chunk = 8000; // 0.02 s

@@ -24,23 +24,29 @@ const std::array<Field<ParticleSpec>, 4>& ParticleSpec::fields() {
 }
 
 const std::array<Field<ContactSpec>, 13>& ContactSpec::fields() {
+  static const ContactSpec table2{};
   static const std::array<Field<ContactSpec>, 13> f{{
-      {"youngs_modulus", "Pa", &ContactSpec::youngs_modulus, 0, unbounded, true, 6.13e6, "Young's modulus"},
-      {"poisson_ratio", "1", &ContactSpec::poisson_ratio, -1, 0.5, true, 0.225, "Poisson's ratio"},
-      {"k1", "N/m^n", &ContactSpec::k1, 0, unbounded, true, 1e5, "EEPA virgin loading stiffness"},
-      {"k2", "N/m^n", &ContactSpec::k2, 0, unbounded, true, 4e6, "EEPA unloading stiffness, >= k1"},
-      {"f0", "N", &ContactSpec::f0, -unbounded, 0, false, 0.0, "EEPA constant pull-off force"},
-      {"n", "1", &ContactSpec::n, 1, 3, false, 1.5, "EEPA stiffness exponent"},
-      {"x", "1", &ContactSpec::x, 1, 3, false, 1.5, "EEPA adhesive branch exponent"},
-      {"surface_energy", "J/m^2", &ContactSpec::surface_energy, 0, unbounded, false, 8.0, "surface energy"},
-      {"sliding_friction", "1", &ContactSpec::sliding_friction, 0, 10, false, 0.5,
+      {"youngs_modulus", "Pa", &ContactSpec::youngs_modulus, 0, unbounded, true, table2.youngs_modulus,
+       "Young's modulus"},
+      {"poisson_ratio", "1", &ContactSpec::poisson_ratio, -1, 0.5, true, table2.poisson_ratio,
+       "Poisson's ratio"},
+      {"k1", "N/m^n", &ContactSpec::k1, 0, unbounded, true, table2.k1, "EEPA virgin loading stiffness"},
+      {"k2", "N/m^n", &ContactSpec::k2, 0, unbounded, true, table2.k2, "EEPA unloading stiffness, >= k1"},
+      {"f0", "N", &ContactSpec::f0, -unbounded, 0, false, table2.f0, "EEPA constant pull-off force"},
+      {"n", "1", &ContactSpec::n, 1, 3, false, table2.n, "EEPA stiffness exponent"},
+      {"x", "1", &ContactSpec::x, 1, 3, false, table2.x, "EEPA adhesive branch exponent"},
+      {"surface_energy", "J/m^2", &ContactSpec::surface_energy, 0, unbounded, false, table2.surface_energy,
+       "surface energy"},
+      {"sliding_friction", "1", &ContactSpec::sliding_friction, 0, 10, false, table2.sliding_friction,
        "particle sliding friction"},
-      {"rolling_friction", "1", &ContactSpec::rolling_friction, 0, 1, false, 0.005,
+      {"rolling_friction", "1", &ContactSpec::rolling_friction, 0, 1, false, table2.rolling_friction,
        "particle rolling friction"},
-      {"wall_friction", "1", &ContactSpec::wall_friction, 0, 10, false, 0.0, "mould wall sliding friction"},
-      {"platen_friction", "1", &ContactSpec::platen_friction, 0, 10, false, 0.5, "platen sliding friction"},
+      {"wall_friction", "1", &ContactSpec::wall_friction, 0, 10, false, table2.wall_friction,
+       "mould wall sliding friction"},
+      {"platen_friction", "1", &ContactSpec::platen_friction, 0, 10, false, table2.platen_friction,
+       "platen sliding friction"},
       {"tangential_stiffness_multiplier", "1", &ContactSpec::tangential_stiffness_multiplier, 0, 10, true,
-       1.0, "Mindlin stiffness multiplier"},
+       table2.tangential_stiffness_multiplier, "Mindlin stiffness multiplier"},
   }};
   return f;
 }
@@ -222,9 +228,7 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
     s.fidelity = "custom"; // a preset with its scaling changed is no longer that preset
   if (s.particles.count != std::round(s.particles.count))
     throw InputError(path + ".particles.count", "must be a whole number");
-  if (s.contact.k2 < s.contact.k1)
-    throw InputError(path + ".contact.k2",
-                     "must be >= contact.k1 (" + dem::format_number(s.contact.k1) + ")");
+  check_contact(s.contact, path + ".contact");
   if (j.contains("sigma_1_kPa")) {
     const auto& a = j["sigma_1_kPa"];
     const std::string where = path + ".sigma_1_kPa";
@@ -255,6 +259,11 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
 
 TestSpec load_test_spec(const std::string& file) {
   return parse_test_spec(dem::io::read_json_file(file), file);
+}
+
+void check_contact(const ContactSpec& c, const std::string& path) {
+  dem::check_fields(c, path, ContactSpec::fields());
+  if (c.k2 < c.k1) throw InputError(path + ".k2", "must be >= contact.k1 (" + dem::format_number(c.k1) + ")");
 }
 
 dem::ContactModel contact_model(const ContactSpec& c) {

@@ -24,7 +24,9 @@ struct ParticleSpec {
   static const std::array<dem::Field<ParticleSpec>, 4>& fields();
 };
 
-/// EEPA normal, Mindlin tangential and rolling model A parameters (seed paper Table 2 defaults).
+/// EEPA normal, Mindlin tangential and rolling model A parameters. The defaults are the seed
+/// paper's Table 2, the one definition of it: the descriptor's defaults, the presets, the
+/// calibration's fixed values and the bench and demo workloads all start from ContactSpec{}.
 struct ContactSpec {
   double youngs_modulus = 6.13e6; // Pa
   double poisson_ratio = 0.225;   // 1
@@ -40,6 +42,9 @@ struct ContactSpec {
   double platen_friction = 0.5; // top and bottom platens, sliding
   double tangential_stiffness_multiplier = 1;
   static const std::array<dem::Field<ContactSpec>, 13>& fields();
+
+  /// EEPA plasticity ratio.
+  double lambda_p() const { return 1 - k1 / k2; }
 };
 
 /// The cylindrical cell: a fixed bottom platen at z = 0, the mould, a top platen of the mould's
@@ -112,6 +117,9 @@ TestSpec load_test_spec(const std::string& file);
 /// The presets (documented in the README).
 TestSpec full_fidelity();
 TestSpec reduced_fidelity();
+
+/// The checks parse_test_spec makes of a contact section: every field's range, then k2 >= k1.
+void check_contact(const ContactSpec& c, const std::string& path);
 
 /// The contact model of a (scaled) spec.
 dem::ContactModel contact_model(const ContactSpec& c);
