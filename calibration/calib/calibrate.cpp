@@ -324,7 +324,7 @@ json problem_report(const Study& s, const Problem& p, const Runner& run, const s
     const auto& c = p.coordinates[i];
     const FreeParameter& f = s.free[c.parameter];
     json e = {{"parameter", f.name},
-              {"unit", std::string(find_parameter(f.name)->unit)},
+              {"unit", f.parameter->unit},
               {"value", from_unit(f, best.x[i])},
               {"unit_box", best.x[i]},
               {"at_bound", best.x[i] < 1e-6 || best.x[i] > 1 - 1e-6}};
@@ -343,7 +343,7 @@ json problem_report(const Study& s, const Problem& p, const Runner& run, const s
     for (const auto& pt : mm.points) points.push_back(pt.to_json());
     json e = {{"mc_percent", t.mc_percent},
               {"problem", p.name},
-              {"parameters", mr.parameters.to_json()},
+              {"parameters", parameters_json(mr.parameters)},
               {"misfit", mm.terms.total()},
               {"misfit_terms", mm.terms.to_json()},
               {"flow_function_r2", mm.flow_function_r2},

@@ -24,6 +24,27 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* format_name = "calidem-calibration-history";
+
+/// The parameters' columns: the contact fields of parameters(), in order (the derived ones
+/// follow from them). Formats 1 and 2 hold the six of today; a field added to parameters()
+/// needs a new format version.
+const std::vector<const Parameter*>& recorded_parameters() {
+  static const std::vector<const Parameter*> r = [] {
+    std::vector<const Parameter*> out;
+    for (const auto& p : parameters())
+      if (!p.derived()) out.push_back(&p);
+    return out;
+  }();
+  return r;
+}
+
+/// "surface_energy J/m^2, k1 N/m^1.5, ...": the name and, when it has one, the unit.
+std::string parameters_columns() {
+  std::string s;
+  for (const Parameter* p : recorded_parameters())
+    s += (s.empty() ? "" : ", ") + std::string(p->name()) + (p->unit == "1" ? "" : " " + p->unit);
+  return s;
+}
 // 1: no checksums (read as they are); 2: a SHA-256 per record and of the study text.
 constexpr int format_version = 2;
 
@@ -31,7 +52,7 @@ constexpr int format_version = 2;
 // are the same values, so a record's checksum does not depend on how it is turned back into
 // an EvaluationRecord.
 struct MoistureRow {
-  std::vector<double> parameters; // 6
+  std::vector<double> parameters; // recorded_parameters(), in order
   std::vector<double> sigma_u;    // Pa, levels (NaN when failed)
   std::vector<double> bulk_density;
   double k0 = nan;
@@ -73,8 +94,7 @@ Row to_row(const EvaluationRecord& r, const ProblemShape& shape) {
     const auto& mr = r.moisture[m];
     const std::size_t n = std::max<std::size_t>(shape.levels[m], 1);
     MoistureRow row;
-    const auto& p = mr.parameters;
-    row.parameters = {p.surface_energy, p.k1, p.k2, p.sliding_friction, p.rolling_friction, p.f0};
+    for (const Parameter* p : recorded_parameters()) row.parameters.push_back(p->get(mr.parameters));
     row.sigma_u = mr.outputs.sigma_u;
     row.bulk_density = mr.outputs.bulk_density;
     if (row.sigma_u.size() != n) row.sigma_u.assign(n, nan);
@@ -98,8 +118,8 @@ EvaluationRecord from_row(const Row& w) {
   r.wall_s = w.wall_s;
   for (const auto& m : w.moisture) {
     MoistureRecord mr;
-    const auto& p = m.parameters;
-    mr.parameters = {p[0], p[1], p[2], p[3], p[4], p[5]};
+    const auto& recorded = recorded_parameters();
+    for (std::size_t i = 0; i < recorded.size(); ++i) recorded[i]->set(mr.parameters, m.parameters.at(i));
     mr.terms = terms_of(m.terms);
     if (r.ok) {
       mr.outputs.sigma_u = m.sigma_u;
@@ -172,10 +192,8 @@ void create_problem(Hdf5Group& root, const std::string& problem, const ProblemSh
                   "SHA-256 of the record's values (docs/file-formats.md), as 4 x 64 bits");
   for (std::size_t m = 0; m < shape.levels.size(); ++m) {
     Hdf5Group mg = g.create_group("mc_" + std::to_string(m));
-    mg.create_appendable("parameters", ElementType::float64, 6, 64);
-    mg.set_attribute(
-        "parameters_columns",
-        "surface_energy J/m^2, k1 N/m^1.5, k2 N/m^1.5, sliding_friction, rolling_friction, f0 N");
+    mg.create_appendable("parameters", ElementType::float64, recorded_parameters().size(), 64);
+    mg.set_attribute("parameters_columns", parameters_columns());
     mg.create_appendable("sigma_u_Pa", ElementType::float64, std::max<std::size_t>(shape.levels[m], 1), 64);
     mg.create_appendable("bulk_density_kg_m3", ElementType::float64,
                          std::max<std::size_t>(shape.levels[m], 1), 64);
@@ -304,8 +322,8 @@ std::vector<EvaluationRecord> read_problem(const std::string& path, const std::s
          mg.open_dataset("k0").read<double>(),
          mg.open_dataset("terms").read<double>(),
          sud.columns()};
-    if (c.p.size() < 6 * n || c.su.size() < c.levels * n || c.rho.size() < c.levels * n || c.k0.size() < n ||
-        c.t.size() < 3 * n)
+    if (c.p.size() < recorded_parameters().size() * n || c.su.size() < c.levels * n ||
+        c.rho.size() < c.levels * n || c.k0.size() < n || c.t.size() < 3 * n)
       throw HistoryDamaged(path, name, -1,
                            "mc_" + std::to_string(m) + ": fewer rows than committed evaluations");
     mcs.push_back(std::move(c));
@@ -322,8 +340,8 @@ std::vector<EvaluationRecord> read_problem(const std::string& path, const std::s
       w.error = g.contains(e) ? g.open_dataset(e).read_string() : "(no message)";
     }
     for (const auto& c : mcs)
-      w.moisture.push_back(
-          {slice(c.p, i, 6), slice(c.su, i, c.levels), slice(c.rho, i, c.levels), c.k0[i], slice(c.t, i, 3)});
+      w.moisture.push_back({slice(c.p, i, recorded_parameters().size()), slice(c.su, i, c.levels),
+                            slice(c.rho, i, c.levels), c.k0[i], slice(c.t, i, 3)});
     if (version >= 2) {
       const std::vector<std::int64_t> stored(sums.begin() + static_cast<std::ptrdiff_t>(4 * i),
                                              sums.begin() + static_cast<std::ptrdiff_t>(4 * i + 4));

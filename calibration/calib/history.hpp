@@ -28,8 +28,8 @@ enum class Stage : std::int32_t { global = 0, local = 1, replicate = 2 };
 std::string to_string(Stage s);
 
 struct MoistureRecord {
-  ContactParameters parameters;
-  ModelOutputs outputs; // empty when the evaluation failed
+  lab::ContactSpec parameters; // the calibrated fields recorded (parameters()), Table 2 elsewhere
+  ModelOutputs outputs;        // empty when the evaluation failed
   MisfitTerms terms;
 };
 

@@ -47,13 +47,21 @@ ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::jso
 
 } // namespace
 
+std::string run_folder_name(const nlohmann::json& spec) {
+  // Named by the spec's content, not the label (which is only for people).
+  nlohmann::json keyed = spec;
+  keyed.erase("name");
+  keyed.erase("threads"); // results are bitwise identical for any thread count
+  return "eval_" + dem::io::sha256_hex(keyed.dump()).substr(0, 16);
+}
+
 LabTestModel::LabTestModel(std::string fidelity, nlohmann::json test_spec, int threads, std::string folder,
                            const std::string& where, RunProgress progress)
     : fidelity_(std::move(fidelity)), test_spec_(std::move(test_spec)), threads_(threads),
       folder_(std::move(folder)), progress_(progress) {
   ModelInput probe;
   probe.sigma_1 = {20e3, 40e3};
-  (void)lab::parse_test_spec(spec_json(probe, 1), where);
+  base_ = lab::parse_test_spec(spec_json(probe, 1), where);
 }
 
 nlohmann::json LabTestModel::spec_json(const ModelInput& in, std::uint64_t seed) const {
@@ -62,13 +70,11 @@ nlohmann::json LabTestModel::spec_json(const ModelInput& in, std::uint64_t seed)
   j["name"] = in.label.empty() ? "calibration" : in.label;
   j["seed"] = seed;
   j["threads"] = threads_;
-  nlohmann::json contact = j.value("contact", nlohmann::json::object());
-  contact["surface_energy"] = in.contact.surface_energy;
-  contact["k1"] = in.contact.k1;
-  contact["k2"] = in.contact.k2;
-  contact["sliding_friction"] = in.contact.sliding_friction;
-  contact["rolling_friction"] = in.contact.rolling_friction;
-  contact["f0"] = in.contact.f0;
+  // The calibrated fields, always (the other contact fields are Table 2's: a study's test_spec
+  // may not set them). A field added to parameters() joins every key, so it names new folders.
+  nlohmann::json contact = nlohmann::json::object();
+  for (const auto& p : parameters())
+    if (!p.derived()) contact[std::string(p.name())] = p.get(in.contact);
   j["contact"] = contact;
   nlohmann::json s1 = nlohmann::json::array();
   for (const double s : in.sigma_1) s1.push_back(s / 1e3);
@@ -77,21 +83,27 @@ nlohmann::json LabTestModel::spec_json(const ModelInput& in, std::uint64_t seed)
   return j;
 }
 
+lab::TestSpec LabTestModel::spec(const ModelInput& in, std::uint64_t seed) const {
+  // SI throughout: the stresses are not taken through the JSON's kPa.
+  lab::TestSpec s = base_;
+  s.name = in.label.empty() ? "calibration" : in.label;
+  s.seed = seed;
+  s.contact = in.contact;
+  s.sigma_1 = in.sigma_1;
+  s.k0_stress = in.k0_stress;
+  s.source = spec_json(in, seed);
+  lab::check_contact(s.contact, "lab model spec.contact");
+  (void)lab::contact_model(s.scaled().contact);
+  return s;
+}
+
 ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) const {
-  nlohmann::json j = spec_json(in, seed);
-  // The folder is named by the spec's content (not the label, which is only for people).
-  nlohmann::json keyed = j;
-  keyed.erase("name");
-  keyed.erase("threads"); // results are bitwise identical for any thread count
-  const std::string dir =
-      (fs::path(folder_) / ("eval_" + dem::io::sha256_hex(keyed.dump()).substr(0, 16))).string();
+  const std::string dir = (fs::path(folder_) / run_folder_name(spec_json(in, seed))).string();
   // The study's test spec was checked with a probe point (constructor): what fails here is the
   // point itself (k2 < k1, a value outside a law's range), which cannot be simulated.
   const lab::TestSpec spec = [&] {
     try {
-      lab::TestSpec sp = lab::parse_test_spec(j, "lab model spec");
-      (void)lab::contact_model(sp.scaled().contact);
-      return sp;
+      return this->spec(in, seed);
     } catch (const dem::InputError& e) {
       throw EvaluationFailed(std::string("the point is outside the model's domain: ") + e.what(),
                              nothing_measured(in.sigma_1.size()));

@@ -17,6 +17,10 @@
 
 namespace calidem::calib {
 
+/// "eval_" and 16 hex digits of the SHA-256 of `spec` (LabTestModel::spec_json) without its name
+/// and threads. Committed run folders are found by it: its rendering must never change.
+std::string run_folder_name(const nlohmann::json& spec);
+
 class LabTestModel : public Model {
 public:
   /// Checks the overrides at once (an InputError naming `where`), before any evaluation.
@@ -26,8 +30,11 @@ public:
   std::string name() const override { return "lab (virtual EPT, " + fidelity_ + " fidelity)"; }
   bool takes_core_itself() const override { return true; }
 
-  /// The lab spec JSON of one evaluation (what run_ept is given).
+  /// The lab spec JSON of one evaluation: its run folder's key (run_folder_name) and its record.
   nlohmann::json spec_json(const ModelInput& input, std::uint64_t seed) const;
+  /// The lab spec of one evaluation (what run_ept is given); an InputError (naming "lab model
+  /// spec") if the point is outside the contact law's domain.
+  lab::TestSpec spec(const ModelInput& input, std::uint64_t seed) const;
 
 private:
   /// evaluate() in the run folder `dir`, holding its lock.
@@ -35,6 +42,7 @@ private:
 
   std::string fidelity_;
   nlohmann::json test_spec_;
+  lab::TestSpec base_; // the fidelity preset with the study's overrides, parsed once
   int threads_;
   std::string folder_;
   RunProgress progress_;

@@ -1,66 +1,91 @@
 #include "calibration/calib/parameters.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace calidem::calib {
 
-nlohmann::json ContactParameters::to_json() const {
-  return {{"surface_energy_J_m2", surface_energy},
-          {"k1_N_m1_5", k1},
-          {"k2_N_m1_5", k2},
-          {"lambda_p", lambda_p()},
-          {"sliding_friction", sliding_friction},
-          {"rolling_friction", rolling_friction},
-          {"f0_N", f0}};
+namespace {
+
+/// The field's unit as a study writes it. A calibration never changes the EEPA exponent n (a
+/// study's test_spec may not set the contact section), so "N/m^n" is Table 2's "N/m^1.5".
+std::string study_unit(std::string_view unit) {
+  std::string u(unit);
+  const auto at = u.find("^n");
+  if (at != std::string::npos) u.replace(at, 2, "^" + dem::format_number(lab::ContactSpec{}.n));
+  return u;
 }
 
-const std::array<ParameterInfo, 7>& parameter_infos() {
-  static const std::array<ParameterInfo, 7> infos{{
-      {"surface_energy", "J/m^2", 0, 1e3, "EEPA surface energy", true},
-      {"k1", "N/m^1.5", 1, 1e10, "EEPA virgin loading stiffness", false},
-      {"k2", "N/m^1.5", 1, 1e10, "EEPA unloading stiffness (>= k1)", false},
-      {"lambda_p", "1", 0, 0.9999, "plasticity ratio 1 - k1/k2 (sets k2)", false},
-      {"sliding_friction", "1", 0, 10, "particle sliding friction", false},
-      {"rolling_friction", "1", 0, 1, "particle rolling friction", false},
-      {"f0", "N", -1, 0, "EEPA constant pull-off force", false},
-  }};
-  return infos;
+Parameter field_parameter(std::string_view name, bool per_moisture) {
+  for (const auto& f : lab::ContactSpec::fields())
+    if (f.name == name) {
+      Parameter p;
+      p.field = f;
+      p.path = "contact." + std::string(name);
+      p.unit = study_unit(f.unit);
+      p.per_moisture_by_default = per_moisture;
+      return p;
+    }
+  throw std::logic_error("calibratable parameter " + std::string(name) + " is not a contact field");
 }
 
-const ParameterInfo* find_parameter(std::string_view name) {
-  for (const auto& p : parameter_infos())
-    if (p.name == name) return &p;
+} // namespace
+
+std::string Parameter::report_key() const {
+  if (unit == "1") return std::string(name());
+  std::string key = std::string(name()) + "_";
+  for (const char c : unit) {
+    if (c == '/' || c == '.')
+      key += '_';
+    else if (c != '^')
+      key += c;
+  }
+  return key;
+}
+
+const std::vector<Parameter>& parameters() {
+  static const std::vector<Parameter> list = [] {
+    // The history's parameter columns, in order (calibration/calib/history.cpp): a field added
+    // here is recorded, reported and part of the lab model's run folder key (lab_test_model.cpp).
+    std::vector<Parameter> p{field_parameter("surface_energy", true),
+                             field_parameter("k1", false),
+                             field_parameter("k2", false),
+                             field_parameter("sliding_friction", false),
+                             field_parameter("rolling_friction", false),
+                             field_parameter("f0", false)};
+    Parameter lambda_p;
+    // [0, 1): k2 from k1 up to (not including) infinity.
+    lambda_p.field = {"lambda_p", "1",   nullptr,      0,
+                      1,          false, std::nullopt, "EEPA plasticity ratio 1 - k1/k2 (sets k2)",
+                      true};
+    lambda_p.path = "contact.lambda_p";
+    lambda_p.unit = "1";
+    lambda_p.sets = "k2";
+    lambda_p.derived_get = [](const lab::ContactSpec& c) { return c.lambda_p(); };
+    lambda_p.derived_set = [](lab::ContactSpec& c, double v) { c.k2 = c.k1 / (1 - v); };
+    p.push_back(lambda_p);
+    return p;
+  }();
+  return list;
+}
+
+const Parameter* find_parameter(std::string_view name_or_path) {
+  for (const auto& p : parameters())
+    if (p.name() == name_or_path || p.path == name_or_path) return &p;
   return nullptr;
 }
 
-void set_parameter(ContactParameters& p, std::string_view name, double value) {
-  if (name == "surface_energy")
-    p.surface_energy = value;
-  else if (name == "k1")
-    p.k1 = value;
-  else if (name == "k2")
-    p.k2 = value;
-  else if (name == "lambda_p")
-    p.k2 = p.k1 / (1 - value);
-  else if (name == "sliding_friction")
-    p.sliding_friction = value;
-  else if (name == "rolling_friction")
-    p.rolling_friction = value;
-  else if (name == "f0")
-    p.f0 = value;
-  else
-    throw std::logic_error("set_parameter: unknown parameter " + std::string(name));
+lab::ContactSpec with_values(lab::ContactSpec base, const std::vector<Setting>& values) {
+  for (const bool derived : {false, true})
+    for (const auto& v : values)
+      if (v.parameter->derived() == derived) v.parameter->set(base, v.value);
+  return base;
 }
 
-double get_parameter(const ContactParameters& p, std::string_view name) {
-  if (name == "surface_energy") return p.surface_energy;
-  if (name == "k1") return p.k1;
-  if (name == "k2") return p.k2;
-  if (name == "lambda_p") return p.lambda_p();
-  if (name == "sliding_friction") return p.sliding_friction;
-  if (name == "rolling_friction") return p.rolling_friction;
-  if (name == "f0") return p.f0;
-  throw std::logic_error("get_parameter: unknown parameter " + std::string(name));
+nlohmann::json parameters_json(const lab::ContactSpec& c) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& p : parameters()) j[p.report_key()] = p.get(c);
+  return j;
 }
 
 } // namespace calidem::calib

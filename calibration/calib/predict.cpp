@@ -26,28 +26,27 @@ const json& moisture_of(const json& report, const std::string& where) {
 
 } // namespace
 
-ContactParameters predicted_parameters(const json& report, double surface_energy, const std::string& where) {
+lab::ContactSpec predicted_parameters(const json& report, double surface_energy, const std::string& where) {
   const json& moisture = moisture_of(report, where);
-  const auto value = [&](std::size_t i, const char* name) {
+  const auto value = [&](std::size_t i, const std::string& key) {
     const json& p = moisture[i].at("parameters");
-    if (!p.contains(name) || !p[name].is_number())
-      throw InputError(where + ".moisture[" + std::to_string(i) + "].parameters." + name, "missing");
-    return p[name].get<double>();
+    if (!p.contains(key) || !p[key].is_number())
+      throw InputError(where + ".moisture[" + std::to_string(i) + "].parameters." + key, "missing");
+    return p[key].get<double>();
   };
-  ContactParameters c;
+  lab::ContactSpec c;
   c.surface_energy = surface_energy;
-  const std::pair<const char*, double*> others[] = {{"k1_N_m1_5", &c.k1},
-                                                    {"k2_N_m1_5", &c.k2},
-                                                    {"sliding_friction", &c.sliding_friction},
-                                                    {"rolling_friction", &c.rolling_friction},
-                                                    {"f0_N", &c.f0}};
-  for (const auto& [name, slot] : others) {
-    *slot = value(0, name);
+  // The report's other recorded fields (the derived ones follow from them).
+  for (const auto& p : parameters()) {
+    if (p.derived() || p.name() == "surface_energy") continue;
+    const std::string key = p.report_key();
+    const double v = value(0, key);
     for (std::size_t i = 1; i < moisture.size(); ++i)
-      if (value(i, name) != *slot)
-        throw InputError(where + ".moisture[" + std::to_string(i) + "].parameters." + name,
+      if (value(i, key) != v)
+        throw InputError(where + ".moisture[" + std::to_string(i) + "].parameters." + key,
                          "differs between the calibrated moisture contents; the moisture map gives "
                          "surface energy only, so it cannot predict the other parameters");
+    p.set(c, v);
   }
   return c;
 }
@@ -95,7 +94,7 @@ json FlowFunctionPrediction::to_json() const {
   }
   return {{"mc_percent", mc_percent},
           {"nearest_calibrated_mc_percent", nearest_calibrated_mc},
-          {"parameters", parameters.to_json()},
+          {"parameters", parameters_json(parameters)},
           {"seed", seed},
           {"flow_function", points},
           {"flow_function_line", line},

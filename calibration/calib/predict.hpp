@@ -17,7 +17,7 @@ namespace calidem::calib {
 struct FlowFunctionPrediction {
   double mc_percent = 0;
   double nearest_calibrated_mc = 0; // percent: whose sigma_1 and K0 stress are used by default
-  ContactParameters parameters;
+  lab::ContactSpec parameters;
   std::vector<double> sigma_1; // Pa
   double k0_stress = 0;        // Pa
   std::uint64_t seed = 1;
@@ -28,8 +28,8 @@ struct FlowFunctionPrediction {
 
 /// The calibration's parameters with `surface_energy` (J/m^2); an InputError naming `where` if a
 /// parameter other than surface energy differs between the calibrated moisture contents.
-ContactParameters predicted_parameters(const nlohmann::json& report, double surface_energy,
-                                       const std::string& where);
+lab::ContactSpec predicted_parameters(const nlohmann::json& report, double surface_energy,
+                                      const std::string& where);
 
 /// Evaluates the report's study model at `mc_percent` with `surface_energy`, at `sigma_1` (Pa;
 /// empty: the lab stresses of the nearest calibrated moisture content) with the study's seed.

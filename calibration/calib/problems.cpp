@@ -2,7 +2,6 @@
 
 #include "calibration/calib/calibrate.hpp"
 
-#include <algorithm>
 #include <cstdio>
 
 namespace calidem::calib {
@@ -36,22 +35,17 @@ std::vector<Problem> make_problems(const Study& s) {
   return out;
 }
 
-ContactParameters parameters_at(const Study& s, const Problem& p, std::size_t mc,
-                                const std::vector<double>& x) {
-  ContactParameters c = s.fixed;
-  // k1 before lambda_p, which sets k2 from it.
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
-      const Coordinate& co = p.coordinates[i];
-      if (co.mc && *co.mc != mc) continue;
-      const FreeParameter& f = s.free[co.parameter];
-      if ((f.name == "lambda_p") != (pass == 1)) continue;
-      set_parameter(c, f.name, from_unit(f, x[i]));
-    }
-  const bool lambda_free =
-      std::any_of(s.free.begin(), s.free.end(), [](const FreeParameter& f) { return f.name == "lambda_p"; });
-  if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
-  return c;
+lab::ContactSpec parameters_at(const Study& s, const Problem& p, std::size_t mc,
+                               const std::vector<double>& x) {
+  std::vector<Setting> values;
+  for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
+    const Coordinate& co = p.coordinates[i];
+    if (co.mc && *co.mc != mc) continue;
+    const FreeParameter& f = s.free[co.parameter];
+    values.push_back({f.parameter, from_unit(f, x[i])});
+  }
+  values.insert(values.end(), s.fixed_derived.begin(), s.fixed_derived.end());
+  return with_values(s.fixed, values);
 }
 
 std::string describe_point(const Study& s, const Problem& p, const std::vector<double>& x) {

@@ -32,8 +32,8 @@ std::vector<Problem> make_problems(const Study& study);
 
 /// The contact parameters of moisture content `mc` (index in study.moisture) at the unit-box
 /// point x of problem p: the fixed ones, then the free ones (k1 before lambda_p, which sets k2).
-ContactParameters parameters_at(const Study& study, const Problem& p, std::size_t mc,
-                                const std::vector<double>& x);
+lab::ContactSpec parameters_at(const Study& study, const Problem& p, std::size_t mc,
+                               const std::vector<double>& x);
 
 /// The point's free parameters in SI ("surface_energy 21, ..."), for progress lines.
 std::string describe_point(const Study& study, const Problem& p, const std::vector<double>& x);

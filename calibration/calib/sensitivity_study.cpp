@@ -56,9 +56,9 @@ SensitivityStudy parse_sensitivity_study(const json& j, const std::string& file)
   if (j.contains("seed")) s.seed = seed_of(j["seed"], file + ".seed");
   if (!j.contains("parameters")) throw InputError(file + ".parameters", "missing required field");
   s.parameters = parse_free_parameters(j["parameters"], file + ".parameters");
-  s.fixed = parse_fixed(j.value("fixed", json::object()), file + ".fixed", s.parameters);
-  if (j.contains("fixed") && j["fixed"].contains("lambda_p"))
-    s.fixed_lambda_p = j["fixed"]["lambda_p"].get<double>();
+  const FixedValues fixed = parse_fixed(j.value("fixed", json::object()), file + ".fixed", s.parameters);
+  s.fixed = fixed.contact;
+  s.fixed_derived = fixed.derived;
   if (!j.contains("sigma_1_kPa") || !j["sigma_1_kPa"].is_array() || j["sigma_1_kPa"].empty())
     throw InputError(file + ".sigma_1_kPa", "missing: a non-empty array of consolidation stresses in kPa");
   for (std::size_t i = 0; i < j["sigma_1_kPa"].size(); ++i) {
@@ -132,15 +132,12 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   json failures = json::array();
   std::mutex failures_mutex;
   const auto f = [&](const std::vector<double>& u, std::size_t index) {
-    ContactParameters c = s.fixed;
-    for (int pass = 0; pass < 2; ++pass)
-      for (std::size_t i = 0; i < s.parameters.size(); ++i)
-        if ((s.parameters[i].name == "lambda_p") == (pass == 1))
-          set_parameter(c, s.parameters[i].name, from_unit(s.parameters[i], u[i]));
-    const bool lambda_free = std::any_of(s.parameters.begin(), s.parameters.end(),
-                                         [](const FreeParameter& p) { return p.name == "lambda_p"; });
-    if (s.fixed_lambda_p && !lambda_free) set_parameter(c, "lambda_p", *s.fixed_lambda_p);
-    const ModelInput in{c, s.sigma_1, s.k0_stress, s.name + "_" + std::to_string(index)};
+    std::vector<Setting> values;
+    for (std::size_t i = 0; i < s.parameters.size(); ++i)
+      values.push_back({s.parameters[i].parameter, from_unit(s.parameters[i], u[i])});
+    values.insert(values.end(), s.fixed_derived.begin(), s.fixed_derived.end());
+    const ModelInput in{with_values(s.fixed, values), s.sigma_1, s.k0_stress,
+                        s.name + "_" + std::to_string(index)};
     ModelOutputs out;
     std::string failure;
     try {

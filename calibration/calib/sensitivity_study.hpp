@@ -23,8 +23,8 @@ struct SensitivityStudy {
   int threads = 0;
   std::uint64_t seed = 1; // packing seed of every evaluation (common random numbers)
   std::vector<FreeParameter> parameters;
-  ContactParameters fixed;
-  std::optional<double> fixed_lambda_p;
+  lab::ContactSpec fixed;
+  std::vector<Setting> fixed_derived;
   std::vector<double> sigma_1; // Pa
   double k0_stress = 50e3;     // Pa
   bool sigma_u = true, bulk_density = true, k0 = true;

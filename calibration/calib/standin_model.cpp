@@ -19,7 +19,7 @@ double unit_noise(std::uint64_t seed, std::uint64_t index) {
 } // namespace
 
 ModelOutputs StandinModel::evaluate(const ModelInput& in, std::uint64_t seed) const {
-  const ContactParameters& p = in.contact;
+  const lab::ContactSpec& p = in.contact;
   if (!(p.k1 > 0) || !(p.k2 >= p.k1))
     throw dem::SimulationError("stand-in model: needs 0 < k1 <= k2, got k1 " + std::to_string(p.k1) +
                                ", k2 " + std::to_string(p.k2));

@@ -41,6 +41,17 @@ double number_in(const json& j, const std::string& where, double lo, double hi) 
   return v;
 }
 
+/// A study's bound or fixed value: inside the parameter's physical range (its descriptor's).
+double physical(const Parameter& p, const json& j, const std::string& where) {
+  const double v = number(j, where);
+  const bool low_ok = p.field.lower_open ? v > p.field.lower : v >= p.field.lower;
+  const bool high_ok = p.field.upper_open ? v < p.field.upper : v <= p.field.upper;
+  if (!low_ok || !high_ok)
+    throw InputError(where, "value " + format_number(v) + " is outside the physical range of " + p.path +
+                                ", " + dem::describe_range(p.field));
+  return v;
+}
+
 int integer_in(const json& j, const std::string& where, long lo, long hi) {
   if (!j.is_number_integer()) throw InputError(where, "must be an integer");
   const long v = j.get<long>();
@@ -118,26 +129,29 @@ std::vector<FreeParameter> parse_free_parameters(const json& j, const std::strin
     check_keys(e, at, {"name", "unit", "lower", "upper", "scale", "scope", "start", "comment"});
     FreeParameter f;
     if (!e.contains("name")) throw InputError(at + ".name", "missing required field");
-    f.name = string_of(e["name"], at + ".name");
-    const ParameterInfo* info = find_parameter(f.name);
+    const std::string written = string_of(e["name"], at + ".name");
+    const Parameter* info = find_parameter(written);
     if (!info) {
       std::string list;
-      for (const auto& p : parameter_infos()) list += (list.empty() ? "" : ", ") + std::string(p.name);
-      throw InputError(at + ".name", "unknown parameter \"" + f.name + "\" (allowed: " + list + ")");
+      for (const auto& p : parameters()) list += (list.empty() ? "" : ", ") + std::string(p.name());
+      throw InputError(at + ".name", "unknown parameter \"" + written + "\" (allowed: " + list +
+                                         ", or their paths contact.<name>)");
     }
+    f.parameter = info;
+    f.name = std::string(info->name());
     for (const auto& g : out)
       if (g.name == f.name) throw InputError(at + ".name", "parameter \"" + f.name + "\" is listed twice");
     // The unit is required and must be the SI unit: a study in other units is converted, not labelled.
     if (!e.contains("unit"))
-      throw InputError(at + ".unit", "missing required field (must be \"" + std::string(info->unit) + "\")");
+      throw InputError(at + ".unit", "missing required field (must be \"" + info->unit + "\")");
     const std::string unit = string_of(e["unit"], at + ".unit");
     if (unit != info->unit)
-      throw InputError(at + ".unit", "wrong unit \"" + unit + "\" for " + f.name + ": must be \"" +
-                                         std::string(info->unit) + "\"");
+      throw InputError(at + ".unit",
+                       "wrong unit \"" + unit + "\" for " + f.name + ": must be \"" + info->unit + "\"");
     if (!e.contains("lower")) throw InputError(at + ".lower", "missing required field");
     if (!e.contains("upper")) throw InputError(at + ".upper", "missing required field");
-    f.lower = number_in(e["lower"], at + ".lower", info->lower, info->upper);
-    f.upper = number_in(e["upper"], at + ".upper", info->lower, info->upper);
+    f.lower = physical(*info, e["lower"], at + ".lower");
+    f.upper = physical(*info, e["upper"], at + ".upper");
     if (!(f.lower < f.upper))
       throw InputError(at + ".upper", "bounds reversed or empty: lower " + format_number(f.lower) +
                                           " must be < upper " + format_number(f.upper));
@@ -153,44 +167,47 @@ std::vector<FreeParameter> parse_free_parameters(const json& j, const std::strin
     if (e.contains("start")) f.start = number_in(e["start"], at + ".start", f.lower, f.upper);
     out.push_back(f);
   }
-  const auto has = [&](const char* n) {
+  const auto has = [&](std::string_view n) {
     return std::any_of(out.begin(), out.end(), [&](const FreeParameter& f) { return f.name == n; });
   };
-  if (has("k2") && has("lambda_p"))
-    throw InputError(path, "k2 and lambda_p cannot both be free (one sets the other)");
+  for (const auto& p : parameters())
+    if (p.derived() && has(p.name()) && has(p.sets))
+      throw InputError(path, std::string(p.sets) + " and " + std::string(p.name()) +
+                                 " cannot both be free (one sets the other)");
   return out;
 }
 
-ContactParameters parse_fixed(const json& j, const std::string& path,
-                              const std::vector<FreeParameter>& free) {
-  ContactParameters p;
+FixedValues parse_fixed(const json& j, const std::string& path, const std::vector<FreeParameter>& free) {
   if (!j.is_object()) throw InputError(path, "must be an object {parameter: value in SI}");
-  // k1 before lambda_p, which sets k2 from it.
-  std::vector<std::string> names;
-  for (auto it = j.begin(); it != j.end(); ++it) names.push_back(it.key());
-  std::stable_sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
-    return a != "lambda_p" && b == "lambda_p";
-  });
-  bool has_k2 = false, has_lambda = false;
-  for (const auto& n : names) {
-    const std::string at = path + "." + n;
-    const ParameterInfo* info = find_parameter(n);
+  std::vector<Setting> values;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string at = path + "." + it.key();
+    const Parameter* info = find_parameter(it.key());
     if (!info) throw InputError(at, "unknown parameter");
     for (const auto& f : free)
-      if (f.name == n) throw InputError(at, "parameter is both fixed and free");
-    set_parameter(p, n, number_in(j[n], at, info->lower, info->upper));
-    has_k2 = has_k2 || n == "k2";
-    has_lambda = has_lambda || n == "lambda_p";
+      if (f.parameter == info) throw InputError(at, "parameter is both fixed and free");
+    for (const auto& v : values)
+      if (v.parameter == info) throw InputError(at, "parameter is fixed twice (by its name and its path)");
+    values.push_back({info, physical(*info, it.value(), at)});
   }
-  if (has_k2 && has_lambda)
-    throw InputError(path, "k2 and lambda_p cannot both be fixed (one sets the other)");
-  if (has_k2 || has_lambda || j.contains("k1")) {
+  const auto has = [&](std::string_view n) {
+    return std::any_of(values.begin(), values.end(),
+                       [&](const Setting& v) { return v.parameter->name() == n; });
+  };
+  for (const auto& p : parameters())
+    if (p.derived() && has(p.name()) && has(p.sets))
+      throw InputError(path, std::string(p.sets) + " and " + std::string(p.name()) +
+                                 " cannot both be fixed (one sets the other)");
+  FixedValues out{with_values(lab::ContactSpec{}, values), {}};
+  for (const auto& v : values)
+    if (v.parameter->derived()) out.derived.push_back(v);
+  if (has("k1") || has("k2") || has("lambda_p")) {
     const bool free_stiffness = std::any_of(free.begin(), free.end(), [](const FreeParameter& f) {
       return f.name == "k1" || f.name == "k2" || f.name == "lambda_p";
     });
-    if (!free_stiffness && p.k2 < p.k1) throw InputError(path + ".k2", "must be >= k1");
+    if (!free_stiffness && out.contact.k2 < out.contact.k1) throw InputError(path + ".k2", "must be >= k1");
   }
-  return p;
+  return out;
 }
 
 Study parse_study(const json& j, const std::string& file) {
@@ -274,9 +291,9 @@ Study parse_study(const json& j, const std::string& file) {
   if (!j.contains("parameters"))
     throw InputError(file + ".parameters", "missing required field (the free parameters)");
   s.free = parse_free_parameters(j["parameters"], file + ".parameters");
-  s.fixed = parse_fixed(j.value("fixed", json::object()), file + ".fixed", s.free);
-  if (j.contains("fixed") && j["fixed"].contains("lambda_p"))
-    s.fixed_lambda_p = j["fixed"]["lambda_p"].get<double>();
+  const FixedValues fixed = parse_fixed(j.value("fixed", json::object()), file + ".fixed", s.free);
+  s.fixed = fixed.contact;
+  s.fixed_derived = fixed.derived;
 
   if (!j.contains("search")) throw InputError(file + ".search", "missing required field");
   {
@@ -366,8 +383,9 @@ Study parse_study(const json& j, const std::string& file) {
       if (!st.is_object()) throw InputError(at + ".start", "must be an object {parameter: value in SI}");
       for (const auto& [name, value] : st.items()) {
         const std::string where = at + ".start." + name;
+        const Parameter* named = find_parameter(name);
         std::size_t k = 0;
-        while (k < s.free.size() && s.free[k].name != name) ++k;
+        while (k < s.free.size() && s.free[k].parameter != named) ++k;
         if (k == s.free.size() || !s.free[k].per_moisture)
           throw InputError(where, "not a free per-moisture parameter of this study");
         t.start[k] = number_in(value, where, s.free[k].lower, s.free[k].upper);

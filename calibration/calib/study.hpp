@@ -19,10 +19,11 @@
 namespace calidem::calib {
 
 struct FreeParameter {
-  std::string name; // one of parameter_infos()
-  double lower = 0; // SI, lower < upper
-  double upper = 0; //
-  bool log = false; // search log(value) (bounds then > 0)
+  const Parameter* parameter = nullptr; // what it sets (parameters())
+  std::string name;                     // its short name (a study may write the path instead)
+  double lower = 0;                     // SI, lower < upper
+  double upper = 0;                     //
+  bool log = false;                     // search log(value) (bounds then > 0)
   bool per_moisture = false;
   std::optional<double> start; // SI; the centre of the (scaled) box if absent
 };
@@ -71,8 +72,9 @@ struct Study {
   double default_relative_uncertainty = 0.05;
   std::vector<MoistureTarget> moisture;
   std::vector<FreeParameter> free;
-  ContactParameters fixed;              // Table 2 defaults, overridden by "fixed"
-  std::optional<double> fixed_lambda_p; // a fixed lambda_p follows a free k1 (k2 = k1 / (1 - lambda_p))
+  lab::ContactSpec fixed; // Table 2 defaults, overridden by "fixed"
+  std::vector<Setting>
+      fixed_derived; // applied again after the free values (a fixed lambda_p follows a free k1)
   std::uint64_t seed = 1;
   int replicates = 1; // evaluations of the fitted point with seeds seed, seed+1, ...
   SearchStage global, local;
@@ -88,9 +90,13 @@ Study load_study(const std::string& file);
 
 /// The free-parameter list alone (also used by the sensitivity study); `path` names the array.
 std::vector<FreeParameter> parse_free_parameters(const nlohmann::json& j, const std::string& path);
-/// "fixed": {name: value (SI)} over the Table 2 defaults.
-ContactParameters parse_fixed(const nlohmann::json& j, const std::string& path,
-                              const std::vector<FreeParameter>& free);
+/// "fixed": {name or path: value (SI)} over the Table 2 defaults, and the derived ones among them.
+struct FixedValues {
+  lab::ContactSpec contact;
+  std::vector<Setting> derived;
+};
+FixedValues parse_fixed(const nlohmann::json& j, const std::string& path,
+                        const std::vector<FreeParameter>& free);
 
 /// Reads a JSON file; a missing or malformed file is an InputError naming it.
 using dem::io::read_json_file;
