@@ -100,7 +100,7 @@ calib::Study parse_in_source(const json& j) {
 } // namespace
 
 TEST_CASE(
-    "study: parameters by path or short name are the same parameter; a fixed lambda_p follows a free k1") {
+    "study: parameters by path or short name are the same parameter, and a fixed lambda_p follows a free k1") {
   const calib::Study s = parse_in_source(minimal_study);
   REQUIRE(s.free.size() == 2);
   CHECK(s.free[0].name == "surface_energy"); // reports and histories keep the short name
