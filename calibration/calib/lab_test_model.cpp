@@ -70,9 +70,9 @@ nlohmann::json LabTestModel::spec_json(const ModelInput& in, std::uint64_t seed)
   j["name"] = in.label.empty() ? "calibration" : in.label;
   j["seed"] = seed;
   j["threads"] = threads_;
-  // The calibrated fields, always (the other contact fields are Table 2's: a study's test_spec
-  // may not set them). A field added to parameters() joins every key, so it names new folders.
-  nlohmann::json contact = nlohmann::json::object();
+  // The calibrated fields, always, over the test_spec's (a sensitivity study's may set the
+  // others). A field added to parameters() joins every key, so it names new folders.
+  nlohmann::json contact = j.value("contact", nlohmann::json::object());
   for (const auto& p : parameters())
     if (!p.derived()) contact[std::string(p.name())] = p.get(in.contact);
   j["contact"] = contact;
@@ -88,7 +88,8 @@ lab::TestSpec LabTestModel::spec(const ModelInput& in, std::uint64_t seed) const
   lab::TestSpec s = base_;
   s.name = in.label.empty() ? "calibration" : in.label;
   s.seed = seed;
-  s.contact = in.contact;
+  for (const auto& p : parameters()) // the calibrated fields; the others are the test_spec's
+    if (!p.derived()) p.set(s.contact, p.get(in.contact));
   s.sigma_1 = in.sigma_1;
   s.k0_stress = in.k0_stress;
   s.source = spec_json(in, seed);

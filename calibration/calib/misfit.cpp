@@ -45,9 +45,11 @@ MoistureMisfit compute_misfit(const Study& study, const MoistureTarget& t, const
     return study.uncertainty_from_data && stated > 0 ? stated
                                                      : study.default_relative_uncertainty * std::abs(lab);
   };
+  // t.sigma_1 holds the flow function's own stresses (study.cpp), and the model is given them in
+  // SI without a trip through kPa (lab_test_model.cpp): a level is found by equality.
   const auto level_of = [&](double s1) {
     for (std::size_t i = 0; i < n; ++i)
-      if (std::abs(t.sigma_1[i] - s1) <= 1e-9 * s1) return i;
+      if (t.sigma_1[i] == s1) return i;
     throw std::logic_error("flow-function stress is not a model level");
   };
   MoistureMisfit m;

@@ -21,7 +21,9 @@ namespace calidem::calib {
 enum class RunProgress { quiet, levels, stages };
 
 struct ModelInput {
-  lab::ContactSpec contact;    // the study's fixed values (Table 2 elsewhere) and the search's
+  // Its calibrated fields (parameters()): the study's fixed values (Table 2 elsewhere) and the
+  // search's. The lab model takes the other fields from the study's test_spec.
+  lab::ContactSpec contact;
   std::vector<double> sigma_1; // Pa, consolidation stresses, increasing
   double k0_stress = 50e3;     // Pa, vertical stress at which K0 is read
   std::string label;           // names the evaluation (its folder, for models that keep one)

@@ -99,8 +99,8 @@ calib::Study parse_in_source(const json& j) {
 }
 } // namespace
 
-TEST_CASE(
-    "study: parameters by path or short name are the same parameter, and a fixed lambda_p follows a free k1") {
+TEST_CASE("study: parameters by path or short name are the same parameter, and a fixed lambda_p follows a "
+          "free k1") {
   const calib::Study s = parse_in_source(minimal_study);
   REQUIRE(s.free.size() == 2);
   CHECK(s.free[0].name == "surface_energy"); // reports and histories keep the short name
@@ -145,4 +145,25 @@ TEST_CASE("study: a bound outside the physical range is refused, naming the file
   j = minimal_study;
   j["parameters"][0]["upper"] = 2000; // inside the physical range (the calibration's own cap is gone)
   CHECK(message(j) == "accepted");
+}
+
+TEST_CASE(
+    "lab model: the spec takes the calibrated fields from the point and the others from the test_spec") {
+  // A sensitivity study's test_spec may set contact fields a calibration does not vary.
+  const json overrides = {{"particles", {{"count", 150}}}, {"contact", {{"youngs_modulus", 5e6}, {"k1", 1}}}};
+  test::TempDir tmp;
+  const calib::LabTestModel model("reduced", overrides, 1, tmp.path("evals"), "test");
+  calib::ModelInput in;
+  in.contact.surface_energy = 12.5;
+  in.contact.youngs_modulus = 1e9; // not a calibrated field: not the model's to take
+  in.sigma_1 = {20e3, 40e3};
+  const lab::TestSpec s = model.spec(in, 3);
+  CHECK(s.contact.youngs_modulus == 5e6);
+  CHECK(s.contact.surface_energy == 12.5);
+  CHECK(s.contact.k1 == in.contact.k1); // the point's, over the test_spec's
+  CHECK(s.sigma_1 == in.sigma_1);       // SI, as given
+  CHECK(s.seed == 3);
+  CHECK(s.scaling.coarse_grain == 1.5); // the reduced preset's
+  in.contact.k2 = 0.5 * in.contact.k1;
+  CHECK_THROWS_AS((void)model.spec(in, 3), dem::InputError);
 }
