@@ -21,6 +21,8 @@ add_library(calidem_calibration
   data/wpd_import.cpp
   lab/cell.cpp
   lab/ept.cpp
+  lab/result_json.cpp
+  lab/run_folder.cpp
   lab/k0.cpp
   lab/procedures.cpp
   lab/provenance.cpp

@@ -24,24 +24,19 @@ constexpr const char* format_name = "calidem-evaluations";
 constexpr int format_version = 1;
 constexpr std::string_view seal_tag = "calidem-evaluations-sha256";
 
-double number_or_nan(const nlohmann::json& j, const char* key) {
-  const auto it = j.find(key);
-  return it != j.end() && it->is_number() ? it->get<double>() : nan;
+/// Level results as LabTestModel reads them (the typed level of the run folder, so a stored
+/// value is bitwise the value a run folder gives).
+void add_level(StoredEvaluation& e, const lab::EptLevel& level) {
+  e.outputs.sigma_u.push_back(level.sigma_u);
+  e.outputs.bulk_density.push_back(level.bulk_density);
+  e.lateral_ratio.push_back(level.K);
+  e.aspect_ratio.push_back(level.aspect_ratio);
 }
 
-/// Level results as LabTestModel reads them from the level's JSON (the same conversions, so a
-/// stored value is bitwise the value a run folder gives).
-void add_level(StoredEvaluation& e, const nlohmann::json& level) {
-  e.outputs.sigma_u.push_back(level.at("sigma_u_kPa").get<double>() * 1e3);
-  e.outputs.bulk_density.push_back(level.at("bulk_density_kg_m3").get<double>());
-  e.lateral_ratio.push_back(number_or_nan(level, "lateral_ratio"));
-  e.aspect_ratio.push_back(number_or_nan(level, "aspect_ratio"));
-}
-
-void add_cost(StoredEvaluation& e, const nlohmann::json& stages) {
+void add_cost(StoredEvaluation& e, const std::vector<lab::StageLog>& stages) {
   for (const auto& s : stages) {
-    e.wall_s += s.at("wall_s").get<double>();
-    e.steps += s.at("steps").get<double>();
+    e.wall_s += s.wall_seconds;
+    e.steps += static_cast<double>(s.steps);
   }
 }
 
@@ -70,41 +65,31 @@ std::optional<StoredEvaluation> read_run_folder(const std::string& dir) {
   StoredEvaluation e;
   e.spec = lab::output::reading(config_path, [&] { return lab::output::read_json(config_path).at("spec"); });
   if (lab::ept_finished(dir)) {
-    const std::string path = lab::output::summary_path(dir);
-    const auto summary = lab::output::read_json(path);
-    lab::output::reading(path, [&] {
-      for (const auto& level : summary.at("levels")) add_level(e, level);
-      const auto& k0 = summary.at("k0_from_loading");
-      if (!k0.is_null()) e.outputs.k0 = k0.at("K").get<double>();
-      e.wall_s = summary.at("cost").at("wall_s").get<double>();
-      e.steps = summary.at("cost").at("steps").get<double>();
-      return 0;
-    });
+    const lab::EptResult result = lab::ept_result(dir);
+    for (const auto& level : result.levels) add_level(e, level);
+    if (result.k0_from_loading) e.outputs.k0 = result.k0_from_loading->K;
+    e.wall_s = result.cost.wall_s;
+    e.steps = result.cost.steps;
     return e;
   }
   const auto failure = lab::ept_failure(dir);
   if (!failure) return std::nullopt;
-  const std::string path = (fs::path(dir) / "failed.json").string();
-  lab::output::reading(path, [&] {
-    e.failed = true;
-    e.error = failure->value("error", std::string("?"));
-    const auto levels = e.spec.at("sigma_1_kPa").size();
-    const auto finished = std::min(levels, failure->value("levels_finished", std::size_t{0}));
-    for (std::size_t k = 0; k < finished; ++k) {
-      const auto level = lab::ept_level(dir, static_cast<int>(k));
-      add_level(e, level);
-      add_cost(e, level.at("stages"));
-    }
-    for (std::size_t k = finished; k < levels; ++k) {
-      e.outputs.sigma_u.push_back(nan);
-      e.outputs.bulk_density.push_back(nan);
-      e.lateral_ratio.push_back(nan);
-      e.aspect_ratio.push_back(nan);
-    }
-    const auto& k0 = failure->at("k0_from_loading");
-    if (!k0.is_null()) e.outputs.k0 = k0.at("K").get<double>();
-    return 0;
-  });
+  e.failed = true;
+  e.error = failure->error.empty() ? "?" : failure->error;
+  const auto levels = lab::output::reading(config_path, [&] { return e.spec.at("sigma_1_kPa").size(); });
+  const auto finished = std::min(levels, static_cast<std::size_t>(std::max(failure->levels_finished, 0)));
+  for (std::size_t k = 0; k < finished; ++k) {
+    const lab::EptLevel level = lab::ept_level(dir, static_cast<int>(k));
+    add_level(e, level);
+    add_cost(e, level.stages);
+  }
+  for (std::size_t k = finished; k < levels; ++k) {
+    e.outputs.sigma_u.push_back(nan);
+    e.outputs.bulk_density.push_back(nan);
+    e.lateral_ratio.push_back(nan);
+    e.aspect_ratio.push_back(nan);
+  }
+  if (failure->k0_from_loading) e.outputs.k0 = failure->k0_from_loading->K;
   return e;
 }
 

@@ -29,20 +29,17 @@ ModelOutputs nothing_measured(std::size_t levels) {
 }
 
 /// What a failed run in `dir` measured before it failed (its failure record and level files).
-ModelOutputs measured_before_failure(const std::string& dir, const nlohmann::json& failure,
+ModelOutputs measured_before_failure(const std::string& dir, const lab::EptFailure& failure,
                                      std::size_t levels) {
-  return lab::output::reading((fs::path(dir) / "failed.json").string(), [&] {
-    ModelOutputs out = nothing_measured(levels);
-    const auto finished = std::min(levels, failure.value("levels_finished", std::size_t{0}));
-    for (std::size_t k = 0; k < finished; ++k) {
-      const auto level = lab::ept_level(dir, static_cast<int>(k));
-      out.sigma_u[k] = level.at("sigma_u_kPa").get<double>() * 1e3;
-      out.bulk_density[k] = level.at("bulk_density_kg_m3").get<double>();
-    }
-    const auto& k0 = failure.at("k0_from_loading");
-    if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
-    return out;
-  });
+  ModelOutputs out = nothing_measured(levels);
+  const auto finished = std::min(levels, static_cast<std::size_t>(std::max(failure.levels_finished, 0)));
+  for (std::size_t k = 0; k < finished; ++k) {
+    const lab::EptLevel level = lab::ept_level(dir, static_cast<int>(k));
+    out.sigma_u[k] = level.sigma_u;
+    out.bulk_density[k] = level.bulk_density;
+  }
+  if (failure.k0_from_loading) out.k0 = failure.k0_from_loading->K;
+  return out;
 }
 
 } // namespace
@@ -102,7 +99,8 @@ ModelOutputs LabTestModel::evaluate(const ModelInput& in, std::uint64_t seed) co
   if (store_)
     if (const auto* e = store_->find(fs::path(dir).filename().string(), spec.to_json())) {
       if (e->failed)
-        throw EvaluationFailed(lab::recorded_failure(dir, {{"error", e->error}}).what(), e->outputs);
+        throw EvaluationFailed(lab::recorded_failure(dir, lab::EptFailure{e->error, 0, std::nullopt}).what(),
+                               e->outputs);
       return e->outputs;
     }
   std::shared_ptr<std::mutex> folder_lock;
@@ -157,11 +155,10 @@ ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSp
                                 ? "resumed after " + std::to_string(levels_done) + " of " + levels + " levels"
                                 : "new run of " + levels + " levels";
     std::printf("    %s: computing, %s\n", who.c_str(), how.c_str());
-    options.level_done = [&](int k, int n, const nlohmann::json& level) {
+    options.level_done = [&](int k, int n, const lab::EptLevel& level) {
       std::printf(
           "    %s: level %d of %d, sigma_1 %.4g kPa: sigma_u %.4g kPa, bulk density %.5g kg/m^3  [%.1f s]\n",
-          who.c_str(), k + 1, n, level.at("sigma_1_kPa").get<double>(), level.at("sigma_u_kPa").get<double>(),
-          level.at("bulk_density_kg_m3").get<double>(),
+          who.c_str(), k + 1, n, level.sigma_1 / 1e3, level.sigma_u / 1e3, level.bulk_density,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
   }
@@ -178,7 +175,7 @@ ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSp
       omp_set_num_threads(threads);
     }
   } const back{in.core, own_threads};
-  const nlohmann::json summary = [&] {
+  const lab::EptResult result = [&] {
     try {
       return lab::run_ept(spec, options);
     } catch (const dem::SimulationError& e) {
@@ -187,19 +184,16 @@ ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSp
       throw;
     }
   }();
-  return lab::output::reading(lab::output::summary_path(dir), [&] {
-    ModelOutputs out;
-    for (const auto& level : summary.at("levels")) {
-      out.sigma_u.push_back(level.at("sigma_u_kPa").get<double>() * 1e3);
-      out.bulk_density.push_back(level.at("bulk_density_kg_m3").get<double>());
-    }
-    if (out.sigma_u.size() != in.sigma_1.size())
-      throw lab::DamagedRunFile(lab::output::summary_path(dir),
-                                "holds another number of levels than asked for");
-    const auto& k0 = summary.at("k0_from_loading");
-    if (!k0.is_null()) out.k0 = k0.at("K").get<double>();
-    return out;
-  });
+  ModelOutputs out;
+  for (const auto& level : result.levels) {
+    out.sigma_u.push_back(level.sigma_u);
+    out.bulk_density.push_back(level.bulk_density);
+  }
+  if (out.sigma_u.size() != in.sigma_1.size())
+    throw lab::DamagedRunFile(lab::output::summary_path(dir),
+                              "holds another number of levels than asked for");
+  if (result.k0_from_loading) out.k0 = result.k0_from_loading->K;
+  return out;
 }
 
 } // namespace calidem::calib

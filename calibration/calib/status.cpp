@@ -60,7 +60,7 @@ json runs_status(const fs::path& evaluations) {
       }
       run["levels_done"] = lab::ept_levels_written(dir.string());
       if (const auto failure = lab::ept_failure(dir.string())) { // final: it is not rerun
-        run["error"] = failure->value("error", std::string());
+        run["error"] = failure->error;
         failed.push_back(run);
         continue;
       }

@@ -63,8 +63,9 @@ int run_lab_test(const LabTestOptions& a, const char* test) {
     if (!j.contains("name")) spec.name = base_name;
     runs.emplace_back(spec, out);
   }
+  const bool ept = std::string(test) == "ept";
   nlohmann::json study = {{"config", file}, {"test", test}, {"cases", nlohmann::json::array()}};
-  for (auto& [spec, dir] : runs) {
+  for (const auto& [spec, dir] : runs) {
     const int threads = a.threads > 0 ? a.threads : spec.threads;
     omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
     o.output_dir = dir;
@@ -72,24 +73,26 @@ int run_lab_test(const LabTestOptions& a, const char* test) {
                 spec.name.c_str(), spec.fidelity.c_str(), static_cast<long>(spec.scaled().particles.count),
                 dir.c_str());
     std::fflush(stdout);
-    const auto summary = std::string(test) == "ept" ? lab::run_ept(spec, o) : lab::run_k0(spec, o);
-    nlohmann::json brief = {{"name", spec.name}, {"folder", dir}, {"cost", summary["cost"]}};
-    if (std::string(test) == "ept") {
-      brief["flow_function"] = summary["flow_function"];
-      std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n",
-                  summary["flow_function"]["slope"].get<double>(),
-                  summary["flow_function"]["intercept_kPa"].get<double>(),
-                  summary["flow_function"]["r2"].get<double>());
-      for (const auto& l : summary["levels"])
+    if (ept) {
+      const lab::EptResult r = lab::run_ept(spec, o);
+      const auto& f = r.flow_function;
+      std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n", f.slope,
+                  f.intercept / 1e3, f.r2);
+      for (const auto& l : r.levels)
         std::printf(
             "  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3, K %.3f, aspect ratio %.2f\n",
-            l["sigma_1_kPa"].get<double>(), l["sigma_u_kPa"].get<double>(),
-            l["bulk_density_kg_m3"].get<double>(), l["lateral_ratio"].get<double>(),
-            l["aspect_ratio"].get<double>());
+            l.sigma_1 / 1e3, l.sigma_u / 1e3, l.bulk_density, l.K, l.aspect_ratio);
     } else {
-      brief["k0"] = summary["k0"];
-      std::printf("  K0 = %.4f at %.1f kPa\n", summary["k0"].get<double>(), spec.k0_stress / 1e3);
+      const lab::K0Result r = lab::run_k0(spec, o);
+      std::printf("  K0 = %.4f at %.1f kPa\n", r.k0, spec.k0_stress / 1e3);
     }
+    // study.json copies the summary's entries as written (kPa not converted back from Pa).
+    const auto summary = dem::io::read_json_file(lab::output::summary_path(dir));
+    nlohmann::json brief = {{"name", spec.name}, {"folder", dir}, {"cost", summary["cost"]}};
+    if (ept)
+      brief["flow_function"] = summary["flow_function"];
+    else
+      brief["k0"] = summary["k0"];
     study["cases"].push_back(brief);
   }
   if (runs.size() > 1) lab::output::write_json((fs::path(out) / "study.json").string(), study);

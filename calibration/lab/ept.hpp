@@ -4,117 +4,26 @@
 // checkpoint a branch that unloads, removes the mould, relaxes and crushes the sample. The
 // peak unconfined stress is sigma_u; sigma_u against sigma_1 is the flow function.
 //
-// Resumable: everything lives in an output folder (config.json, checkpoints/, level_K.json,
-// records *.h5, summary.json). Run again with the same spec and folder and it continues from
-// the furthest checkpoint of the loading path, skipping finished branches.
+// Resumable: everything lives in an output folder (run_folder.hpp). Run again with the same
+// spec and folder and it continues from the furthest checkpoint of the loading path, skipping
+// finished branches.
+#include "calibration/lab/ept_result.hpp"
+#include "calibration/lab/run_folder.hpp"
 #include "calibration/lab/spec.hpp"
-#include "dem/io/checkpoint.hpp"
-#include "dem/simulation_error.hpp"
 
-#include <functional>
-#include <memory>
-#include <optional>
-#include <stdexcept>
-#include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-
-namespace dem::io {
-class RunRecord;
-}
 
 namespace calidem::lab {
 
-struct RunOptions {
-  std::string output_dir;
-  bool quiet = false;             // no progress lines
-  bool records = true;            // HDF5 time series and snapshots of every phase
-  double progress_every_s = 10.0; // wall seconds between progress lines
-  // Called every 1,000 steps and between fill batches, on the thread that runs the test: it may
-  // change that thread's OpenMP thread count, which does not change the results (optional).
-  std::function<void()> rebalance;
-  // Called as each level's result is written (level k of `levels`, its level_K.json content),
-  // for callers that report progress per level instead of per stage (optional).
-  std::function<void(int k, int levels, const nlohmann::json& level)> level_done;
-};
-
-/// Whether `dir` holds a finished flow-function test (its summary.json), which run_ept reads
-/// back instead of rerunning.
-bool ept_finished(const std::string& dir);
-
-/// How many levels of the test in `dir` are finished (level_0.json, level_1.json, ... in turn).
-int ept_levels_written(const std::string& dir);
-
-/// The record of a run in `dir` that failed (its failed.json: the error, the levels finished
-/// before it, K on the loading path if it got past the K0 stress), if there is one. A simulation
-/// failure (dem::SimulationError) follows from the configuration, so run_ept records it and does
-/// not rerun it; delete the file to try again. Nothing else is recorded as a failure.
-std::optional<nlohmann::json> ept_failure(const std::string& dir);
-
-/// What run_ept throws for a folder whose run failed before (see ept_failure): the same
-/// simulation failure, answered from its record.
-struct RecordedFailure : dem::SimulationError {
-  using dem::SimulationError::SimulationError;
-};
-
-/// A file of a run folder that is there but cannot be read back: not JSON, a folder where a file
-/// belongs, a truncated checkpoint, fields missing. Not a simulation result: the caller moves
-/// the folder aside and runs again (the same configuration gives the same result).
-struct DamagedRunFile : std::runtime_error {
-  DamagedRunFile(const std::string& file, const std::string& why)
-      : std::runtime_error(file + ": damaged run file: " + why), path(file) {}
-  std::string path;
-};
-
-/// The RecordedFailure for the run in `dir` whose record ept_failure returned.
-RecordedFailure recorded_failure(const std::string& dir, const nlohmann::json& failure);
-
-/// Level k's result (level_K.json) of the test in `dir`.
-nlohmann::json ept_level(const std::string& dir, int k);
-
 /// Runs or resumes the flow-function test of `spec` (unscaled: its fidelity is applied here)
-/// and returns the summary, also written to output_dir/summary.json. Throws InputError if the
+/// and returns its result, as output_dir/summary.json holds it. Throws InputError if the
 /// folder holds a run of another spec or the spec cannot be run, a dem::SimulationError if the
 /// simulation fails (recorded in failed.json first), RecordedFailure if an earlier run failed,
 /// DamagedRunFile if a file the folder already holds cannot be read back, and I/O errors as they
 /// come (nothing recorded).
-nlohmann::json run_ept(const TestSpec& spec, const RunOptions& options);
+EptResult run_ept(const TestSpec& spec, const RunOptions& options);
 
-struct LinearFit {
-  double slope = 0, intercept = 0, r2 = 0;
-};
 /// Least squares y = slope x + intercept (Eigen), with the coefficient of determination.
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
-
-// Shared with the K0 test: the output folder's bookkeeping.
-namespace output {
-/// dir/summary.json: a finished test's results.
-std::string summary_path(const std::string& dir);
-/// Creates the folder; writes config.json, or checks that the existing one holds `spec`.
-void prepare(const std::string& dir, const TestSpec& spec, const std::string& test);
-/// Writes JSON to path with dem::io::write_file_atomically: a killed run or a full disk never
-/// leaves half a file (IoError on failure).
-void write_json(const std::string& path, const nlohmann::json& j);
-/// Reads back a JSON file the folder holds: DamagedRunFile if it is missing, a folder, or not
-/// JSON; IoError for an I/O error.
-nlohmann::json read_json(const std::string& path);
-/// Loads a checkpoint the folder holds: DamagedRunFile if it cannot be read back (IoError for
-/// an I/O error). `config` receives its run configuration, parsed.
-dem::io::Restored load_checkpoint(const std::string& path, const dem::ContactModel& model,
-                                  nlohmann::json& config);
-/// `f()`, with a missing or mistyped field of what it reads turned into DamagedRunFile(path).
-template <class F> auto reading(const std::string& path, F&& f) {
-  try {
-    return f();
-  } catch (const nlohmann::json::exception& e) {
-    throw DamagedRunFile(path, e.what());
-  }
-}
-/// The HDF5 record output_dir/name of a phase (sampled at the protocol's interval), or nullptr
-/// when records are off.
-std::unique_ptr<dem::io::RunRecord> open_record(const RunOptions& o, const std::string& name,
-                                                const TestSpec& spec);
-} // namespace output
 
 } // namespace calidem::lab

@@ -4,10 +4,14 @@
 // stress on loading and unloading. K0 is K at the target on loading. The vertical stress is the
 // mean of top and bottom platen, as the tester measures both; the lateral stress is read on the
 // central band of the mould. Resumable from the rested packing (output folder as run_ept).
-#include "calibration/lab/ept.hpp"
+#include "calibration/lab/ept_result.hpp"
+#include "calibration/lab/run_folder.hpp"
+#include "calibration/lab/spec.hpp"
 
 namespace calidem::lab {
 
-nlohmann::json run_k0(const TestSpec& spec, const RunOptions& options);
+/// Runs the K0 test of `spec` into options.output_dir (from its rested packing if the folder
+/// has one) and returns its result, as the summary.json it writes holds it.
+K0Result run_k0(const TestSpec& spec, const RunOptions& options);
 
 } // namespace calidem::lab

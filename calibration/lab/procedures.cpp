@@ -73,6 +73,11 @@ Curve curve_from_json(const nlohmann::json& j) {
   return c;
 }
 
+ConfinedState ConfinedState::from_json(const nlohmann::json& j) {
+  return {1e3 * j.at("top_stress_kPa").get<double>(), 1e3 * j.at("bottom_stress_kPa").get<double>(),
+          1e3 * j.at("lateral_stress_kPa").get<double>(), j.at("height_m"), j.at("bulk_density_kg_m3")};
+}
+
 nlohmann::json ConfinedState::to_json() const {
   return {{"top_stress_kPa", top_stress / 1e3},         {"bottom_stress_kPa", bottom_stress / 1e3},
           {"lateral_stress_kPa", lateral_stress / 1e3}, {"height_m", height},
@@ -106,85 +111,100 @@ std::vector<StageLog> fill_and_rest(Cell& cell, const TestSpec& spec, StageRunne
   const double start = cell.world().time();
   std::deque<double> cn;
   std::uint64_t n = 0;
-  logs.push_back(runner.run(
-      cell, "rest",
-      {spec.protocol.rest_max_time, false,
-       "the packing does not come to rest; lower rest_specific_energy is unreachable or the contacts are too "
-       "lively"},
-      [&](Cell& c) -> std::string {
-        if (++n % check != 0) return "";
+  const Stage rest{
+      .name = "rest",
+      .limit = {spec.protocol.rest_max_time, false,
+                "the packing does not come to rest; lower rest_specific_energy is unreachable or the "
+                "contacts are too lively"},
+      .platen_velocity = std::nullopt,
+      .until = [&](Cell& c) -> EndReason {
+        if (++n % check != 0) return std::nullopt;
         cn.push_back(c.world().coordination_number());
         if (cn.size() > 11) cn.pop_front();
-        if (c.world().time() - start < spec.protocol.rest_min_time || cn.size() < 11) return "";
+        if (c.world().time() - start < spec.protocol.rest_min_time || cn.size() < 11) return std::nullopt;
         const bool steady = std::abs(cn.back() - cn.front()) <= 0.01 * std::max(cn.back(), 1e-12);
-        return steady && c.specific_kinetic_energy() < spec.protocol.rest_specific_energy ? "at rest" : "";
+        if (steady && c.specific_kinetic_energy() < spec.protocol.rest_specific_energy) return "at rest";
+        return std::nullopt;
       },
-      [](const Cell& c) {
-        std::ostringstream s;
-        s << "kinetic energy " << c.world().kinetic_energy() << " J, coordination number "
-          << c.world().coordination_number();
-        return s.str();
-      }));
+      .status =
+          [](const Cell& c) {
+            std::ostringstream s;
+            s << "kinetic energy " << c.world().kinetic_energy() << " J, coordination number "
+              << c.world().coordination_number();
+            return s.str();
+          }};
+  logs.push_back(runner.run(cell, rest));
   cell.place_platen(0.1 * spec.particles.radius);
   return logs;
 }
 
-StageLog confined_load(Cell& cell, const TestSpec& spec, StageRunner& runner, double target, Curve& curve,
-                       ConfinedState& reached, const std::string& stage) {
+ConfinedLoad confined_load(Cell& cell, const TestSpec& spec, StageRunner& runner, double target,
+                           const std::string& stage) {
   const double dt = cell.world().time_step();
   Sampler sampler{steps_in(spec.protocol.sample_interval, dt), {}};
   const std::uint64_t trigger = steps_in(spec.protocol.trigger_interval, dt);
   StressAverage window;
-  cell.set_platen_velocity(-spec.protocol.consolidation_speed);
-  auto log = runner.run(
-      cell, stage,
-      {spec.protocol.consolidation_max_time, false,
-       "the platen never reached the stress: the sample is too short or too soft for this target"},
-      [&](Cell& c) -> std::string {
-        sampler.add(c, curve);
-        window.add(c);
-        if (static_cast<std::uint64_t>(window.steps) < trigger) return "";
-        const bool done = window.mean_top() >= target;
-        if (done) {
-          reached = {window.mean_top(), window.mean_bottom(), window.mean_lateral(), c.height(),
-                     c.mass() / (c.area() * c.height())};
-          return "top platen stress " + kpa(window.mean_top()) + " >= " + kpa(target);
-        }
-        window.clear();
-        return "";
-      },
-      [&](const Cell& c) {
-        return "top " + kpa(curve.empty() ? c.top_stress() : curve.back().top) + " of " + kpa(target) +
-               ", height " + dem::format_number(1e3 * c.height()) + " mm";
-      },
-      [&](const Cell&) { return curve.empty() ? 0.0 : std::clamp(curve.back().top / target, 0.0, 1.0); });
+  ConfinedLoad out{};
+  Curve& curve = out.curve;
+  try {
+    const Stage load{
+        .name = stage,
+        .limit = {spec.protocol.consolidation_max_time, false,
+                  "the platen never reached the stress: the sample is too short or too soft for this target"},
+        .platen_velocity = -spec.protocol.consolidation_speed,
+        .until = [&](Cell& c) -> EndReason {
+          sampler.add(c, curve);
+          window.add(c);
+          if (static_cast<std::uint64_t>(window.steps) < trigger) return std::nullopt;
+          if (window.mean_top() >= target) {
+            out.reached = {window.mean_top(), window.mean_bottom(), window.mean_lateral(), c.height(),
+                           c.mass() / (c.area() * c.height())};
+            return "top platen stress " + kpa(window.mean_top()) + " >= " + kpa(target);
+          }
+          window.clear();
+          return std::nullopt;
+        },
+        .status =
+            [&](const Cell& c) {
+              return "top " + kpa(curve.empty() ? c.top_stress() : curve.back().top) + " of " + kpa(target) +
+                     ", height " + dem::format_number(1e3 * c.height()) + " mm";
+            },
+        .fraction =
+            [&](const Cell&) {
+              return curve.empty() ? 0.0 : std::clamp(curve.back().top / target, 0.0, 1.0);
+            }};
+    out.log = runner.run(cell, load);
+  } catch (const StageFailed& e) {
+    throw ConfinedLoadFailed(e, std::move(curve));
+  }
   sampler.flush(cell, curve);
-  cell.set_platen_velocity(0);
-  return log;
+  return out;
 }
 
-StageLog confined_unload(Cell& cell, const TestSpec& spec, StageRunner& runner, Curve& curve) {
+ConfinedUnload confined_unload(Cell& cell, const TestSpec& spec, StageRunner& runner) {
   const double dt = cell.world().time_step();
   // Unloading is short (the recovery is elastic): sampled at the trigger interval.
   Sampler sampler{steps_in(spec.protocol.trigger_interval, dt), {}};
   const std::uint64_t trigger = steps_in(spec.protocol.trigger_interval, dt);
   StressAverage window;
-  cell.set_platen_velocity(spec.protocol.consolidation_speed);
-  auto log = runner.run(
-      cell, "unloading",
-      {spec.protocol.consolidation_max_time, false, "the platen stays loaded: it is stuck to the sample"},
-      [&](Cell& c) -> std::string {
-        sampler.add(c, curve);
-        window.add(c);
-        if (static_cast<std::uint64_t>(window.steps) < trigger) return "";
-        const double s = window.mean_top();
-        window.clear();
-        return s <= 0 ? "top platen free of load" : "";
-      },
-      [&](const Cell& c) { return "top " + kpa(c.top_stress()); });
-  sampler.flush(cell, curve);
-  cell.set_platen_velocity(0);
-  return log;
+  ConfinedUnload out;
+  const Stage unload{.name = "unloading",
+                     .limit = {spec.protocol.consolidation_max_time, false,
+                               "the platen stays loaded: it is stuck to the sample"},
+                     .platen_velocity = spec.protocol.consolidation_speed,
+                     .until = [&](Cell& c) -> EndReason {
+                       sampler.add(c, out.curve);
+                       window.add(c);
+                       if (static_cast<std::uint64_t>(window.steps) < trigger) return std::nullopt;
+                       const double s = window.mean_top();
+                       window.clear();
+                       if (s <= 0) return "top platen free of load";
+                       return std::nullopt;
+                     },
+                     .status = [&](const Cell& c) { return "top " + kpa(c.top_stress()); }};
+  out.log = runner.run(cell, unload);
+  sampler.flush(cell, out.curve);
+  return out;
 }
 
 StageLog remove_mould_and_relax(Cell& cell, const TestSpec& spec, StageRunner& runner) {
@@ -192,52 +212,58 @@ StageLog remove_mould_and_relax(Cell& cell, const TestSpec& spec, StageRunner& r
   const double start = cell.world().time();
   const std::uint64_t check = steps_in(1e-3, cell.world().time_step());
   std::uint64_t n = 0;
-  return runner.run(
-      cell, "relaxation", {spec.protocol.relax_max_time, true, ""},
-      [&](Cell& c) -> std::string {
-        if (++n % check != 0 || c.world().time() - start < 2e-3) return "";
-        return c.specific_kinetic_energy() < spec.protocol.rest_specific_energy ? "at rest" : "";
-      },
-      [](const Cell& c) {
-        return "kinetic energy " + dem::format_number(c.world().kinetic_energy()) + " J";
-      });
+  const Stage relax{.name = "relaxation",
+                    .limit = {spec.protocol.relax_max_time, true, ""},
+                    .platen_velocity = std::nullopt, // the platen stays where unloading left it
+                    .until = [&](Cell& c) -> EndReason {
+                      if (++n % check != 0 || c.world().time() - start < 2e-3) return std::nullopt;
+                      if (c.specific_kinetic_energy() < spec.protocol.rest_specific_energy) return "at rest";
+                      return std::nullopt;
+                    },
+                    .status =
+                        [](const Cell& c) {
+                          return "kinetic energy " + dem::format_number(c.world().kinetic_energy()) + " J";
+                        }};
+  return runner.run(cell, relax);
 }
 
-StageLog crush(Cell& cell, const TestSpec& spec, StageRunner& runner, Curve& curve, CrushResult& result) {
+CrushResult crush(Cell& cell, const TestSpec& spec, StageRunner& runner) {
   const double dt = cell.world().time_step();
   Sampler sampler{steps_in(spec.protocol.sample_interval, dt), {}};
-  result = CrushResult{};
-  result.start_height = cell.height();
-  const double h = result.start_height;
+  CrushResult out;
+  out.start_height = cell.height();
+  const double h = out.start_height;
   const auto& p = spec.protocol;
-  cell.set_platen_velocity(-p.crush_speed);
-  auto log = runner.run(
-      cell, "crushing",
-      {1.5 * p.max_crush_strain * h / p.crush_speed, false, "the platen did not advance (internal error)"},
-      [&](Cell& c) -> std::string {
-        if (!sampler.add(c, curve)) return "";
+  Curve& curve = out.curve;
+  const Stage crushing{
+      .name = "crushing",
+      .limit = {1.5 * p.max_crush_strain * h / p.crush_speed, false,
+                "the platen did not advance (internal error)"},
+      .platen_velocity = -p.crush_speed,
+      .until = [&](Cell& c) -> EndReason {
+        if (!sampler.add(c, curve)) return std::nullopt;
         const auto& q = curve.back();
         const double strain = (h - q.platen_z) / h;
-        if (q.top > result.peak_stress) {
-          result.peak_stress = q.top;
-          result.peak_strain = strain;
+        if (q.top > out.peak_stress) {
+          out.peak_stress = q.top;
+          out.peak_strain = strain;
         }
-        if (result.peak_stress > 0 && q.top <= p.post_peak_fraction * result.peak_stress &&
-            strain >= result.peak_strain + p.post_peak_strain)
+        if (out.peak_stress > 0 && q.top <= p.post_peak_fraction * out.peak_stress &&
+            strain >= out.peak_strain + p.post_peak_strain)
           return "stress fell to " + dem::format_number(p.post_peak_fraction) + " of its peak";
-        if (p.plateau_strain > 0 && result.peak_stress > 0 && strain >= result.peak_strain + p.plateau_strain)
+        if (p.plateau_strain > 0 && out.peak_stress > 0 && strain >= out.peak_strain + p.plateau_strain)
           return "no new peak over a strain of " + dem::format_number(p.plateau_strain);
         if (strain >= p.max_crush_strain) return "strain limit " + dem::format_number(p.max_crush_strain);
-        return "";
+        return std::nullopt;
       },
-      [&](const Cell& c) {
-        return "stress " + kpa(curve.empty() ? 0.0 : curve.back().top) + ", peak " + kpa(result.peak_stress) +
-               ", strain " + dem::format_number((h - c.height()) / h);
-      },
-      [&](const Cell& c) { return (h - c.height()) / h / p.max_crush_strain; });
-  cell.set_platen_velocity(0);
-  result.ended = log.ended;
-  return log;
+      .status =
+          [&](const Cell& c) {
+            return "stress " + kpa(curve.empty() ? 0.0 : curve.back().top) + ", peak " +
+                   kpa(out.peak_stress) + ", strain " + dem::format_number((h - c.height()) / h);
+          },
+      .fraction = [&](const Cell& c) { return (h - c.height()) / h / p.max_crush_strain; }};
+  out.log = runner.run(cell, crushing);
+  return out;
 }
 
 } // namespace calidem::lab

@@ -26,11 +26,13 @@ void StageRunner::report(const Cell& cell, const std::string& stage, const std::
   std::fflush(stdout);
 }
 
-StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptions& options,
-                          const std::function<std::string(Cell&)>& after_step,
-                          const std::function<std::string(const Cell&)>& status,
-                          const std::function<double(const Cell&)>& fraction) {
+StageLog StageRunner::run(Cell& cell, const Stage& st) {
   using clock = std::chrono::steady_clock;
+  const std::string& stage = st.name;
+  const StageOptions& options = st.limit;
+  const auto& status = st.status;
+  const auto& fraction = st.fraction;
+  if (st.platen_velocity) cell.set_platen_velocity(*st.platen_velocity);
   dem::World& w = cell.world();
   StageLog log{stage, w.time(), w.time(), 0, 0, ""};
   const auto t0 = clock::now();
@@ -51,14 +53,16 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
           break;
         }
         throw fail("did not reach its end within " + dem::format_number(options.max_time) +
-                   " s of simulated time" + (options.cause.empty() ? "" : ": " + options.cause));
+                   " s of simulated time" + (options.cause.empty() ? "" : ": " + std::string(options.cause)));
       }
       w.step();
       ++log.steps;
       if (cell.platen_placed()) cell.update_band(); // else it would scan every sphere every step
       if (record_) record_->sample(w);
-      log.ended = after_step(cell);
-      if (!log.ended.empty()) break;
+      if (auto reason = st.until(cell)) {
+        log.ended = std::move(*reason);
+        break;
+      }
       if (log.steps % energy_check == 0) {
         rebalance();
         const double e = w.kinetic_energy() / mass;
@@ -99,6 +103,8 @@ StageLog StageRunner::run(Cell& cell, const std::string& stage, const StageOptio
     if (status) s << "  " << status(cell);
     report(cell, stage, s.str());
   }
+  // After the snapshot, which records the platen as the stage left it.
+  if (st.platen_velocity) cell.set_platen_velocity(0);
   return log;
 }
 

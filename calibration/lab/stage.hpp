@@ -9,8 +9,11 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -31,17 +34,19 @@ struct StageLog {
   std::string ended; // why it ended
   nlohmann::json to_json() const;
   static StageLog from_json(const nlohmann::json& j);
+  bool operator==(const StageLog&) const = default;
 };
 
-/// Wall time and steps summed over logged stages (StageLog::to_json form): a run's cost.
+/// Wall time and steps summed over logged stages: a run's cost.
 struct StageCost {
   double wall_s = 0, steps = 0;
-  void add(const nlohmann::json& stages) {
+  void add(const std::vector<StageLog>& stages) {
     for (const auto& s : stages) {
-      wall_s += s.at("wall_s").get<double>();
-      steps += s.at("steps").get<double>();
+      wall_s += s.wall_seconds;
+      steps += static_cast<double>(s.steps);
     }
   }
+  bool operator==(const StageCost&) const = default;
 };
 
 /// Stresses averaged over a number of steps (the platen force fluctuates step to step).
@@ -63,7 +68,21 @@ struct StressAverage {
 struct StageOptions {
   double max_time;                // s simulated; past it the stage fails ...
   bool time_limit_is_end = false; // ... unless reaching it is a normal end (relaxation)
-  std::string cause;              // the likely cause named when the limit is hit
+  std::string_view cause;         // the likely cause named when the limit is hit (a literal)
+};
+
+/// Why a stage ends, checked after every step: nothing while it goes on.
+using EndReason = std::optional<std::string>;
+
+/// One stage as the lab protocol states it: what the top platen does, until what, and what the
+/// progress lines show. What it records is the caller's: `until` sees every step.
+struct Stage {
+  std::string name;
+  StageOptions limit;
+  std::optional<double> platen_velocity; // m/s, + up: held during the stage, then stopped
+  std::function<EndReason(Cell&)> until;
+  std::function<std::string(const Cell&)> status = {}; // optional, adds to progress lines
+  std::function<double(const Cell&)> fraction = {};    // optional, 0..1 done, for the time left
 };
 
 class StageRunner {
@@ -72,13 +91,9 @@ public:
   StageRunner(std::string label, const ProtocolSpec& protocol, bool quiet = false,
               double progress_every_s = 10.0);
 
-  /// Steps `cell` and calls `after_step` after every step; the stage ends when it returns a
-  /// non-empty reason. `status` (optional) adds to progress lines; `fraction` (optional,
-  /// 0..1) estimates how far the stage is, for the expected remaining time.
-  StageLog run(Cell& cell, const std::string& stage, const StageOptions& options,
-               const std::function<std::string(Cell&)>& after_step,
-               const std::function<std::string(const Cell&)>& status = {},
-               const std::function<double(const Cell&)>& fraction = {});
+  /// Sets the platen moving (if the stage moves it), steps `cell` until `stage.until` gives a
+  /// reason, and stops the platen again.
+  StageLog run(Cell& cell, const Stage& stage);
 
   /// For work done outside run() (the fill): prints one progress line.
   void report(const Cell& cell, const std::string& stage, const std::string& status);

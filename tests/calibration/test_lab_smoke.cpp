@@ -20,8 +20,8 @@ TEST_CASE("lab smoke: a 40-particle EPT runs every stage and yields a positive s
   o.quiet = true;
   o.records = true; // exercise the HDF5 records too
   const auto summary = calidem::lab::run_ept(s, o);
-  CHECK(summary["levels"].size() == 1);
-  CHECK(summary["levels"][0]["sigma_u_kPa"].get<double>() > 0);
-  CHECK(summary["levels"][0]["sigma_u_kPa"].get<double>() < 10);
-  CHECK(!summary["k0_from_loading"].is_null());
+  REQUIRE(summary.levels.size() == 1);
+  CHECK(summary.levels[0].sigma_u > 0);
+  CHECK(summary.levels[0].sigma_u < 10e3);
+  CHECK(summary.k0_from_loading.has_value());
 }

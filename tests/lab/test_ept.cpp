@@ -56,13 +56,11 @@ TEST_CASE("every stage keeps every particle and the platens agree at rest") {
   CHECK(filled.mass == doctest::Approx(150 * body_mass).epsilon(1e-12));
   CHECK(filled.inside_mould);
 
-  Curve curve;
-  ConfinedState reached{};
   // Slowly, so that the load that remains when the platen stops is static, not inertial.
   TestSpec slow = spec;
   slow.protocol.consolidation_speed = 0.005;
-  confined_load(cell, slow, runner, 20e3, curve, reached);
-  CHECK(reached.top_stress >= 20e3);
+  const ConfinedLoad loaded = confined_load(cell, slow, runner, 20e3);
+  CHECK(loaded.reached.top_stress >= 20e3);
   CHECK(census(cell).bodies == 150);
   CHECK(census(cell).inside_mould);
   // Hold the platen still and let the sample come to rest: with a frictionless mould the base
@@ -80,14 +78,12 @@ TEST_CASE("every stage keeps every particle and the platens agree at rest") {
   CHECK(avg.mean_top() > 0.1 * 20e3); // the platen still carries load
   CHECK(std::abs(avg.mean_bottom() - avg.mean_top() - weight_stress) < 1e-3 * avg.mean_top());
 
-  Curve unloading, crushing;
-  confined_unload(cell, spec, runner, unloading);
-  CHECK(unloading.back().top <= 0);
+  const ConfinedUnload unloading = confined_unload(cell, spec, runner);
+  CHECK(unloading.curve.back().top <= 0);
   CHECK(census(cell).mass == filled.mass);
   remove_mould_and_relax(cell, spec, runner);
   CHECK(!cell.mould_present());
-  CrushResult r;
-  crush(cell, spec, runner, crushing, r);
+  const CrushResult r = crush(cell, spec, runner);
   CHECK(census(cell).bodies == 150);
   CHECK(census(cell).mass == filled.mass);
   CHECK(r.peak_stress > 0);
@@ -98,7 +94,7 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
   const auto none = run_ept(small_cell(0), quiet(tmp.path("g0")));
   const auto weak = run_ept(small_cell(8), quiet(tmp.path("g8")));
   const auto strong = run_ept(small_cell(20), quiet(tmp.path("g20")));
-  const auto su = [](const nlohmann::json& s, int k) { return s["levels"][k]["sigma_u_kPa"].get<double>(); };
+  const auto su = [](const EptResult& s, int k) { return s.levels[static_cast<std::size_t>(k)].sigma_u; };
   for (int k = 0; k < 2; ++k) {
     CAPTURE(k);
     CHECK(su(none, k) < 0.02 * su(weak, k));
@@ -106,13 +102,23 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
   }
   CHECK(su(weak, 1) > su(weak, 0));
   CHECK(su(strong, 1) > su(strong, 0));
-  CHECK(weak["flow_function"]["slope"].get<double>() > 0);
+  CHECK(weak.flow_function.slope > 0);
   // Denser under more stress, and a looser packing with more adhesion.
-  const auto rho = [](const nlohmann::json& s, int k) {
-    return s["levels"][k]["bulk_density_kg_m3"].get<double>();
+  const auto rho = [](const EptResult& s, int k) {
+    return s.levels[static_cast<std::size_t>(k)].bulk_density;
   };
   CHECK(rho(weak, 1) > rho(weak, 0));
   CHECK(rho(strong, 0) < rho(none, 0));
+  // What a run returns is what its folder reads back, to the bit: the same numbers from a run as
+  // from its folder later. Stresses are those of the files (kPa) in Pa, as a study always read
+  // them, not the simulated values (kPa to Pa is not bitwise exact).
+  CHECK(ept_result(tmp.path("g8")) == weak);
+  CHECK(ept_level(tmp.path("g8"), 1) == weak.levels[1]);
+  const auto file = dem::io::read_json_file(tmp.path("g8") + "/summary.json");
+  CHECK(weak.levels[1].sigma_u == file["levels"][1]["sigma_u_kPa"].get<double>() * 1e3);
+  CHECK(weak.levels[1].crushing.size() == file["levels"][1]["crushing"]["time_s"].size());
+  CHECK(weak.flow_function.intercept == file["flow_function"]["intercept_kPa"].get<double>() * 1e3);
+  CHECK(weak.k0_from_loading.has_value() == !file["k0_from_loading"].is_null());
 
   SUBCASE("a run resumed from its last checkpoint gives the same result") {
     namespace fs = std::filesystem;
@@ -123,20 +129,20 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     // Progress per level: only the level this run computes is reported, with what it wrote.
     RunOptions o = quiet(copy);
     std::vector<int> reported;
-    nlohmann::json reported_level;
-    o.level_done = [&](int k, int n, const nlohmann::json& level) {
+    EptLevel reported_level;
+    o.level_done = [&](int k, int n, const EptLevel& level) {
       CHECK(n == 2);
       reported.push_back(k);
       reported_level = level;
     };
     const auto again = run_ept(small_cell(8), o);
     CHECK(reported == std::vector<int>{1});
-    CHECK(reported_level["sigma_u_kPa"] == again["levels"][1]["sigma_u_kPa"]);
+    CHECK(reported_level == again.levels[1]);
     CHECK(su(again, 1) == su(weak, 1));
-    CHECK(again["levels"][1]["crushing"] == weak["levels"][1]["crushing"]);
+    CHECK(again.levels[1].crushing == weak.levels[1].crushing);
     // Finished: a third call reads the results without simulating.
     const auto third = run_ept(small_cell(8), quiet(copy));
-    CHECK(third["flow_function"] == weak["flow_function"]);
+    CHECK(third.flow_function == weak.flow_function);
   }
   SUBCASE("a finished folder carried without its checkpoints is read back, not run again") {
     namespace fs = std::filesystem;
@@ -144,7 +150,7 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     fs::copy(tmp.path("g8"), carried, fs::copy_options::recursive);
     for (const auto& f : fs::directory_iterator(carried + "/checkpoints")) fs::remove(f.path());
     const auto back = run_ept(small_cell(8), quiet(carried));
-    CHECK(back["levels"] == weak["levels"]);
+    CHECK(back.levels == weak.levels);
     CHECK(fs::is_empty(carried + "/checkpoints")); // a simulation would have written one
   }
 }
@@ -157,22 +163,20 @@ TEST_CASE("crushing with a plateau rule stops the same stroke once the peak has 
   Cell cell(spec);
   StageRunner runner("test", spec.protocol, true);
   fill_and_rest(cell, spec, runner);
-  Curve loading, unloading;
-  ConfinedState reached{};
-  confined_load(cell, spec, runner, 30e3, loading, reached);
-  confined_unload(cell, spec, runner, unloading);
+  (void)confined_load(cell, spec, runner, 30e3);
+  (void)confined_unload(cell, spec, runner);
   remove_mould_and_relax(cell, spec, runner);
   Cell copy = cell;
 
-  Curve without_rule, with_rule;
-  CrushResult a, b;
-  crush(cell, spec, runner, without_rule, a);
+  const CrushResult a = crush(cell, spec, runner);
   TestSpec ruled = spec;
   ruled.protocol.plateau_strain = 0.02;
-  crush(copy, ruled, runner, with_rule, b);
-  CAPTURE(a.ended);
-  CAPTURE(b.ended);
-  REQUIRE(b.ended.find("no new peak") != std::string::npos);
+  const CrushResult b = crush(copy, ruled, runner);
+  const Curve& without_rule = a.curve;
+  const Curve& with_rule = b.curve;
+  CAPTURE(a.log.ended);
+  CAPTURE(b.log.ended);
+  REQUIRE(b.log.ended.find("no new peak") != std::string::npos);
   REQUIRE(with_rule.size() < without_rule.size());
   const double end_strain = (b.start_height - with_rule.back().platen_z) / b.start_height;
   CHECK(end_strain >= b.peak_strain + 0.02);
@@ -207,7 +211,7 @@ TEST_CASE("a run folder started before the plateau rule existed resumes only whe
     std::ofstream out(dir + "/config.json");
     out << config.dump(2);
   }
-  CHECK(run_ept(spec, quiet(dir))["flow_function"] == first["flow_function"]);
+  CHECK(run_ept(spec, quiet(dir)).flow_function == first.flow_function);
   TestSpec ruled = spec;
   ruled.protocol.plateau_strain = 0.02;
   CHECK_THROWS_WITH(run_ept(ruled, quiet(dir)), doctest::Contains("another configuration"));
@@ -230,8 +234,8 @@ TEST_CASE("a stage that cannot reach its target fails naming the stage and time"
   // Recorded: the same run is answered from failed.json, without stepping again.
   const auto failure = ept_failure(tmp.path("run"));
   REQUIRE(failure.has_value());
-  CHECK(failure->at("levels_finished") == 0);
-  CHECK(failure->at("error").get<std::string>().find("stage 'consolidation 0'") == 0);
+  CHECK(failure->levels_finished == 0);
+  CHECK(failure->error.find("stage 'consolidation 0'") == 0);
   CHECK_THROWS_AS(run_ept(s, quiet(tmp.path("run"))), RecordedFailure);
 }
 

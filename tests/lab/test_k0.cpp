@@ -20,19 +20,18 @@ TEST_CASE("a frictionless packing gives a high K0 and friction lowers it") {
   const auto a = run_k0(frictionless, o);
   o.output_dir = tmp.path("friction");
   const auto b = run_k0(calidem::test::small_cell(0), o);
-  const double k_free = a["k0"], k_friction = b["k0"];
+  const double k_free = a.k0, k_friction = b.k0;
   CAPTURE(k_free);
   CAPTURE(k_friction);
   CHECK(k_free > 0.55);
   CHECK(k_friction < k_free - 0.2);
   CHECK(k_friction > 0.1);
   // The target was reached on loading, and unloading ends with the platen free.
-  CHECK(a["at_target"]["top_stress_kPa"].get<double>() >= 50);
-  CHECK(b["unloading"]["top_kPa"].back().get<double>() <= 0);
+  CHECK(a.at_target.top_stress >= 50e3);
+  CHECK(b.unloading.back().top <= 0);
   // Locked-in lateral stress: K on unloading exceeds K0 (seed paper: ~0.6 at 5 kPa).
-  const auto& un = b["unloading"];
   double k_late = 0;
-  for (std::size_t i = 0; i < un["K"].size(); ++i)
-    if (0.5 * (un["top_kPa"][i].get<double>() + un["bottom_kPa"][i].get<double>()) > 10) k_late = un["K"][i];
+  for (const auto& p : b.unloading)
+    if (const double v = 0.5 * (p.top + p.bottom); v > 10e3) k_late = p.lateral / v;
   CHECK(k_late > k_friction);
 }
