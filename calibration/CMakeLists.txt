@@ -27,6 +27,7 @@ add_library(calidem_calibration
   lab/procedures.cpp
   lab/provenance.cpp
   lab/spec.cpp
+  lab/study_cases.cpp
   lab/stage.cpp
   report/case_files.cpp
   report/study_report.cpp

@@ -1,10 +1,10 @@
-// calidem ept / calidem k0: run a virtual lab test from a JSON config. A config with "cases"
-// runs each case (the base config merged with the case's fields, RFC 7386 merge patch) into
-// its own subfolder, so one file describes a study such as the paper's four surface energies.
+// calidem ept / calidem k0: run a virtual lab test from a JSON config, each of its cases
+// (lab/study_cases.hpp) into its own folder, and print what each measured.
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/k0.hpp"
+#include "calibration/lab/study_cases.hpp"
 #include "dem/io/text_file.hpp"
 
 #include <cstdio>
@@ -30,39 +30,15 @@ struct LabTestOptions {
 
 int run_lab_test(const LabTestOptions& a, const char* test) {
   const std::string& file = a.config;
-  nlohmann::json j = dem::io::read_json_file(file);
-  if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");
+  const nlohmann::json j = dem::io::read_json_file(file);
   lab::RunOptions o;
   o.quiet = a.quiet;
   o.records = a.records;
   o.progress_every_s = a.progress;
-  const std::string base_name = j.value("name", fs::path(file).stem().string());
+  const std::string stem = fs::path(file).stem().string();
+  const std::string base_name = j.is_object() ? j.value("name", stem) : stem;
   const std::string out = a.output.empty() ? (fs::path("runs") / base_name).string() : a.output;
-
-  // One spec per case; a config without cases is one case.
-  std::vector<std::pair<lab::TestSpec, std::string>> runs;
-  if (j.contains("cases")) {
-    const auto& cases = j["cases"];
-    if (!cases.is_array() || cases.empty())
-      throw dem::InputError(file + ".cases", "must be a non-empty array");
-    nlohmann::json base = j;
-    base.erase("cases");
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      const std::string where = file + ".cases[" + std::to_string(i) + "]";
-      if (!cases[i].is_object() || !cases[i].contains("name") || !cases[i]["name"].is_string())
-        throw dem::InputError(where, "must be an object with a \"name\"");
-      nlohmann::json merged = base;
-      merged.merge_patch(cases[i]);
-      auto spec = lab::parse_test_spec(merged, where);
-      if (!a.only.empty() && a.only != spec.name) continue;
-      runs.emplace_back(spec, (fs::path(out) / spec.name).string());
-    }
-    if (runs.empty()) throw dem::InputError("--case", "no case named '" + a.only + "' in " + file);
-  } else {
-    auto spec = lab::parse_test_spec(j, file);
-    if (!j.contains("name")) spec.name = base_name;
-    runs.emplace_back(spec, out);
-  }
+  const auto runs = lab::study_cases(j, file, out, a.only);
   const bool ept = std::string(test) == "ept";
   nlohmann::json study = {{"config", file}, {"test", test}, {"cases", nlohmann::json::array()}};
   for (const auto& [spec, dir] : runs) {
