@@ -21,10 +21,13 @@ add_library(calidem_calibration
   data/wpd_import.cpp
   lab/cell.cpp
   lab/ept.cpp
+  lab/result_json.cpp
+  lab/run_folder.cpp
   lab/k0.cpp
   lab/procedures.cpp
   lab/provenance.cpp
   lab/spec.cpp
+  lab/study_cases.cpp
   lab/stage.cpp
   report/case_files.cpp
   report/study_report.cpp

@@ -1,10 +1,10 @@
-// calidem ept / calidem k0: run a virtual lab test from a JSON config. A config with "cases"
-// runs each case (the base config merged with the case's fields, RFC 7386 merge patch) into
-// its own subfolder, so one file describes a study such as the paper's four surface energies.
+// calidem ept / calidem k0: run a virtual lab test from a JSON config, each of its cases
+// (lab/study_cases.hpp) into its own folder, and print what each measured.
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/k0.hpp"
+#include "calibration/lab/study_cases.hpp"
 #include "dem/io/text_file.hpp"
 
 #include <cstdio>
@@ -30,41 +30,18 @@ struct LabTestOptions {
 
 int run_lab_test(const LabTestOptions& a, const char* test) {
   const std::string& file = a.config;
-  nlohmann::json j = dem::io::read_json_file(file);
-  if (!j.is_object()) throw dem::InputError(file, "must be a JSON object");
+  const nlohmann::json j = dem::io::read_json_file(file);
   lab::RunOptions o;
   o.quiet = a.quiet;
   o.records = a.records;
   o.progress_every_s = a.progress;
-  const std::string base_name = j.value("name", fs::path(file).stem().string());
+  const std::string stem = fs::path(file).stem().string();
+  const std::string base_name = j.is_object() ? j.value("name", stem) : stem;
   const std::string out = a.output.empty() ? (fs::path("runs") / base_name).string() : a.output;
-
-  // One spec per case; a config without cases is one case.
-  std::vector<std::pair<lab::TestSpec, std::string>> runs;
-  if (j.contains("cases")) {
-    const auto& cases = j["cases"];
-    if (!cases.is_array() || cases.empty())
-      throw dem::InputError(file + ".cases", "must be a non-empty array");
-    nlohmann::json base = j;
-    base.erase("cases");
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      const std::string where = file + ".cases[" + std::to_string(i) + "]";
-      if (!cases[i].is_object() || !cases[i].contains("name") || !cases[i]["name"].is_string())
-        throw dem::InputError(where, "must be an object with a \"name\"");
-      nlohmann::json merged = base;
-      merged.merge_patch(cases[i]);
-      auto spec = lab::parse_test_spec(merged, where);
-      if (!a.only.empty() && a.only != spec.name) continue;
-      runs.emplace_back(spec, (fs::path(out) / spec.name).string());
-    }
-    if (runs.empty()) throw dem::InputError("--case", "no case named '" + a.only + "' in " + file);
-  } else {
-    auto spec = lab::parse_test_spec(j, file);
-    if (!j.contains("name")) spec.name = base_name;
-    runs.emplace_back(spec, out);
-  }
+  const auto runs = lab::study_cases(j, file, out, a.only);
+  const bool ept = std::string(test) == "ept";
   nlohmann::json study = {{"config", file}, {"test", test}, {"cases", nlohmann::json::array()}};
-  for (auto& [spec, dir] : runs) {
+  for (const auto& [spec, dir] : runs) {
     const int threads = a.threads > 0 ? a.threads : spec.threads;
     omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
     o.output_dir = dir;
@@ -72,24 +49,26 @@ int run_lab_test(const LabTestOptions& a, const char* test) {
                 spec.name.c_str(), spec.fidelity.c_str(), static_cast<long>(spec.scaled().particles.count),
                 dir.c_str());
     std::fflush(stdout);
-    const auto summary = std::string(test) == "ept" ? lab::run_ept(spec, o) : lab::run_k0(spec, o);
-    nlohmann::json brief = {{"name", spec.name}, {"folder", dir}, {"cost", summary["cost"]}};
-    if (std::string(test) == "ept") {
-      brief["flow_function"] = summary["flow_function"];
-      std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n",
-                  summary["flow_function"]["slope"].get<double>(),
-                  summary["flow_function"]["intercept_kPa"].get<double>(),
-                  summary["flow_function"]["r2"].get<double>());
-      for (const auto& l : summary["levels"])
+    if (ept) {
+      const lab::EptResult r = lab::run_ept(spec, o);
+      const auto& f = r.flow_function;
+      std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n", f.slope,
+                  f.intercept / 1e3, f.r2);
+      for (const auto& l : r.levels)
         std::printf(
             "  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3, K %.3f, aspect ratio %.2f\n",
-            l["sigma_1_kPa"].get<double>(), l["sigma_u_kPa"].get<double>(),
-            l["bulk_density_kg_m3"].get<double>(), l["lateral_ratio"].get<double>(),
-            l["aspect_ratio"].get<double>());
+            l.sigma_1 / 1e3, l.sigma_u / 1e3, l.bulk_density, l.K, l.aspect_ratio);
     } else {
-      brief["k0"] = summary["k0"];
-      std::printf("  K0 = %.4f at %.1f kPa\n", summary["k0"].get<double>(), spec.k0_stress / 1e3);
+      const lab::K0Result r = lab::run_k0(spec, o);
+      std::printf("  K0 = %.4f at %.1f kPa\n", r.k0, spec.k0_stress / 1e3);
     }
+    // study.json copies the summary's entries as written (kPa not converted back from Pa).
+    const auto summary = dem::io::read_json_file(lab::output::summary_path(dir));
+    nlohmann::json brief = {{"name", spec.name}, {"folder", dir}, {"cost", summary["cost"]}};
+    if (ept)
+      brief["flow_function"] = summary["flow_function"];
+    else
+      brief["k0"] = summary["k0"];
     study["cases"].push_back(brief);
   }
   if (runs.size() > 1) lab::output::write_json((fs::path(out) / "study.json").string(), study);
