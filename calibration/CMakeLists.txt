@@ -31,6 +31,14 @@ add_library(calidem_calibration
 )
 target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
 
+# The numerical core of the surrogate Bayesian search (issue 30): a Gaussian process on Eigen
+# (hyperparameters fitted with NLopt) and an affine-invariant ensemble sampler. calidem_dem only
+# for dem/random.hpp, the project's reproducible random numbers.
+add_library(calidem_search
+  search/gaussian_process.cpp
+)
+target_link_libraries(calidem_search PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
+
 # The command line: CLI11 (header-only) parses it; each cli/*.cpp registers one subcommand.
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(calidem

@@ -3,11 +3,13 @@
 # and numpy draw the report figures (calidem plot, scripts/plot_report.py), h5py reads calibration
 # histories for them; jsonschema checks the report files against their schemas (docs/schemas/; test
 # cli:report-schemas); strace injects the kills and I/O errors of the fault tests; mkdocs builds the
-# documentation site (docs/, mkdocs.yml; test cli:docs-site).
+# documentation site (docs/, mkdocs.yml; test cli:docs-site). python3-sklearn and python3-emcee are
+# test-only: the references that the Gaussian process and the ensemble sampler are checked against
+# (tests/search/, run with /usr/bin/python3).
 set -euo pipefail
 packages=(build-essential cmake ninja-build git libeigen3-dev libnlopt-cxx-dev libhdf5-dev nlohmann-json3-dev
           doctest-dev libcli11-dev libssl-dev strace clang-format python3-matplotlib python3-numpy python3-h5py
-          python3-jsonschema mkdocs)
+          python3-jsonschema mkdocs python3-sklearn python3-emcee)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

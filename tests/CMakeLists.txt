@@ -39,6 +39,14 @@ target_link_libraries(calidem_calib_tests PRIVATE calidem_calibration calidem_wa
 target_compile_definitions(calidem_calib_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(calidem_calib_tests TEST_PREFIX "calib:" ADD_LABELS 0 PROPERTIES LABELS "unit")
 
+# Surrogate search components (Gaussian process, ensemble sampler), checked against scikit-learn
+# and emcee (python3-sklearn, python3-emcee, run as /usr/bin/python3): seconds, labelled "unit".
+file(GLOB search_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/search/*.cpp)
+add_executable(calidem_search_tests main.cpp ${search_sources})
+target_link_libraries(calidem_search_tests PRIVATE calidem_search calidem_warnings doctest::doctest)
+target_compile_definitions(calidem_search_tests PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doctest_discover_tests(calidem_search_tests TEST_PREFIX "search:" ADD_LABELS 0 PROPERTIES LABELS "unit")
+
 # Cost of the simulation records (a snapshot of 20,000 spheres, a time-series sample): prints the
 # figures, asserts nothing. Not a test: run it by hand.
 add_executable(calidem_bench_records bench_records.cpp)
@@ -59,6 +67,6 @@ target_link_libraries(calidem_bench_history PRIVATE calidem_calibration calidem_
 # No test case name with a ';' (it would reach ctest as two tests that run nothing).
 add_test(NAME cli:test-case-names
          COMMAND ${CMAKE_COMMAND}
-                 "-DBINARIES=$<TARGET_FILE:calidem_unit_tests>|$<TARGET_FILE:calidem_system_tests>|$<TARGET_FILE:calidem_calibration_tests>|$<TARGET_FILE:calidem_calib_tests>|$<TARGET_FILE:calidem_lab_tests>"
+                 "-DBINARIES=$<TARGET_FILE:calidem_unit_tests>|$<TARGET_FILE:calidem_system_tests>|$<TARGET_FILE:calidem_calibration_tests>|$<TARGET_FILE:calidem_calib_tests>|$<TARGET_FILE:calidem_lab_tests>|$<TARGET_FILE:calidem_search_tests>"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_names.cmake)
 set_tests_properties(cli:test-case-names PROPERTIES LABELS cli)
