@@ -35,6 +35,7 @@ target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlop
 # (hyperparameters fitted with NLopt) and an affine-invariant ensemble sampler. calidem_dem only
 # for dem/random.hpp, the project's reproducible random numbers.
 add_library(calidem_search
+  search/ensemble_sampler.cpp
   search/gaussian_process.cpp
 )
 target_link_libraries(calidem_search PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
