@@ -175,6 +175,23 @@ TEST_CASE("gp: the fitted hyperparameters maximise the log marginal likelihood: 
   }
 }
 
+TEST_CASE("gp: fitting the mean too raises the log marginal likelihood and leaves no gradient in the mean") {
+  const TrainingData data = sample_data(3);
+  FitOptions options;
+  const GaussianProcess sample_mean = fit(Kernel::matern52, data, options);
+  options.fit_mean = true;
+  const GaussianProcess fitted = fit(Kernel::matern52, data, options);
+  const Hyperparameters& h = fitted.hyperparameters();
+  CAPTURE(h.mean);
+  CHECK(h.mean != data.y.mean());
+  CHECK(fitted.log_marginal_likelihood() >= sample_mean.log_marginal_likelihood());
+  const LikelihoodValue l = log_marginal_likelihood(Kernel::matern52, data, h);
+  CHECK(l.value == fitted.log_marginal_likelihood());
+  // The mean lies inside its bounds (the range of y): d LML / d m = 1' K^-1 (y - m) vanishes there
+  // up to LBFGS's tolerance (seen: 1e-8; y is O(1)).
+  CHECK(std::abs(l.gradient(4)) < 1e-6);
+}
+
 TEST_CASE("gp: a repeated noiseless point makes the covariance singular: a jitter is added and reported") {
   TrainingData data{Eigen::MatrixXd(3, 1), Eigen::Vector3d(1.0, 1.0, 2.0), Eigen::Vector3d::Zero()};
   data.x << 0.2, 0.2, 0.8;
