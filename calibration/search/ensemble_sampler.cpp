@@ -2,10 +2,12 @@
 
 #include "dem/random.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace calidem::search {
 namespace {

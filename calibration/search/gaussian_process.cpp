@@ -71,6 +71,49 @@ double log_likelihood_value(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen:
   return -0.5 * r.dot(alpha) - log_det_half - 0.5 * n * std::log(2 * std::numbers::pi);
 }
 
+/// The LML over the search vector of `fit`: log length scales, log signal variance, [log nugget],
+/// [mean]. It keeps the best point it evaluates: LBFGS's own return can be an exception
+/// (ROUNDOFF_LIMITED) that carries no point.
+struct FitProblem {
+  Kernel kernel;
+  const TrainingData& data;
+  bool fit_nugget, fit_mean;
+  double sample_mean;
+  std::vector<double> best = {};
+  double best_value = -std::numeric_limits<double>::infinity();
+
+  Hyperparameters hyperparameters(const std::vector<double>& p) const {
+    const auto d = data.x.cols();
+    Hyperparameters h;
+    h.length_scales = Eigen::Map<const Eigen::VectorXd>(p.data(), d).array().exp();
+    h.signal_variance = std::exp(p[d]);
+    h.nugget = fit_nugget ? std::exp(p[d + 1]) : 0.0;
+    h.mean = fit_mean ? p.back() : sample_mean;
+    return h;
+  }
+
+  double value(const std::vector<double>& p, std::vector<double>& grad) {
+    const auto d = data.x.cols();
+    LikelihoodValue l{};
+    try {
+      l = log_marginal_likelihood(kernel, data, hyperparameters(p));
+    } catch (const std::runtime_error&) { // not positive definite even with a jitter: a very poor point
+      std::fill(grad.begin(), grad.end(), 0.0);
+      return -1e300;
+    }
+    if (!grad.empty()) {
+      for (Eigen::Index k = 0; k <= d; ++k) grad[k] = l.gradient(k);
+      if (fit_nugget) grad[d + 1] = l.gradient(d + 1);
+      if (fit_mean) grad.back() = l.gradient(d + 2);
+    }
+    if (std::isfinite(l.value) && l.value > best_value) {
+      best_value = l.value;
+      best = p;
+    }
+    return l.value;
+  }
+};
+
 } // namespace
 
 Eigen::MatrixXd observation_covariance(Kernel kernel, const TrainingData& data, const Hyperparameters& h) {
@@ -163,47 +206,9 @@ GaussianProcess fit(Kernel kernel, const TrainingData& data, const FitOptions& o
   }
   for (unsigned k = 0; k < dim; ++k) start[k] = std::clamp(start[k], lo[k], hi[k]);
 
-  const auto unpack = [&](const std::vector<double>& p) {
-    Hyperparameters h;
-    h.length_scales = Eigen::Map<const Eigen::VectorXd>(p.data(), d).array().exp();
-    h.signal_variance = std::exp(p[d]);
-    h.nugget = o.fit_nugget ? std::exp(p[d + 1]) : 0.0;
-    h.mean = o.fit_mean ? p[dim - 1] : mean;
-    return h;
-  };
-
-  struct Search {
-    decltype(unpack)& to_hyperparameters;
-    const TrainingData& data;
-    Kernel kernel;
-    bool fit_nugget, fit_mean;
-    std::vector<double> best;
-    double best_value = -std::numeric_limits<double>::infinity();
-  } search{unpack, data, kernel, o.fit_nugget, o.fit_mean, {}, -std::numeric_limits<double>::infinity()};
-
-  // The best point any start evaluates wins: LBFGS's own return can be an exception
-  // (ROUNDOFF_LIMITED) that carries no point.
+  FitProblem problem{kernel, data, o.fit_nugget, o.fit_mean, mean};
   const auto objective = [](const std::vector<double>& p, std::vector<double>& grad, void* raw) {
-    auto& s = *static_cast<Search*>(raw);
-    const auto dd = static_cast<Eigen::Index>(s.data.x.cols());
-    LikelihoodValue l{};
-    try {
-      l = log_marginal_likelihood(s.kernel, s.data, s.to_hyperparameters(p));
-    } catch (const std::runtime_error&) { // not positive definite: a very poor point
-      std::fill(grad.begin(), grad.end(), 0.0);
-      return -1e300;
-    }
-    if (!grad.empty()) {
-      for (Eigen::Index k = 0; k <= dd; ++k) grad[k] = l.gradient(k);
-      std::size_t k = static_cast<std::size_t>(dd) + 1;
-      if (s.fit_nugget) grad[k++] = l.gradient(dd + 1);
-      if (s.fit_mean) grad[k] = l.gradient(dd + 2);
-    }
-    if (std::isfinite(l.value) && l.value > s.best_value) {
-      s.best_value = l.value;
-      s.best = p;
-    }
-    return l.value;
+    return static_cast<FitProblem*>(raw)->value(p, grad);
   };
 
   dem::Rng rng(o.seed);
@@ -214,7 +219,7 @@ GaussianProcess fit(Kernel kernel, const TrainingData& data, const FitOptions& o
     nlopt::opt opt(nlopt::LD_LBFGS, dim);
     opt.set_lower_bounds(lo);
     opt.set_upper_bounds(hi);
-    opt.set_max_objective(objective, &search);
+    opt.set_max_objective(objective, &problem);
     opt.set_maxeval(o.max_evaluations);
     opt.set_ftol_rel(1e-12);
     opt.set_xtol_rel(1e-10);
@@ -224,9 +229,9 @@ GaussianProcess fit(Kernel kernel, const TrainingData& data, const FitOptions& o
     } catch (const std::runtime_error&) { // roundoff-limited or a failed line search: keep the best seen
     }
   }
-  if (search.best.empty())
+  if (problem.best.empty())
     throw std::runtime_error("Gaussian process fit: no start gave a finite log marginal likelihood");
-  return GaussianProcess(kernel, data, unpack(search.best));
+  return GaussianProcess(kernel, data, problem.hyperparameters(problem.best));
 }
 
 } // namespace calidem::search
