@@ -312,7 +312,7 @@ TEST_CASE("durable files: a write replaces the whole file or nothing, and errors
 
 TEST_CASE("history: every committed study's history reads back, and opening it changes nothing") {
   long files = 0;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(test::source_path("runs"))) {
+  for (const auto& e : std::filesystem::recursive_directory_iterator(test::source_path("reports"))) {
     if (e.path().filename() != "history.h5") continue;
     CAPTURE(e.path().string());
     const std::string before = bytes_of(e.path().string());
