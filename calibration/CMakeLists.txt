@@ -1,38 +1,35 @@
-# The calibration layer as a library, so that the tests link exactly what the program runs.
+# The calibration wing in layers, each a library that links only the layers below it:
+#   calidem_data    lab data files (data/)                        -> dem
+#   calidem_lab     the virtual EPT and K0 tests (lab/)           -> dem
+#   calidem_report  lab-test study reports (report/)              -> lab, data
+#   calidem_search  GP surrogate and MCMC (search/)               -> dem
+#   calidem_calib   studies, misfit, searches, history (calib/)   -> lab, data, search
+#   calidem_bench   the kernel benchmark's harness (bench/)        -> lab
+#   calidem         the command line (cli/): parses and prints     -> all
+# A static library leaves its undefined symbols to the final link, so each layer is also linked
+# whole into a small program with only its declared dependencies (calidem_layer_<name>, built
+# with everything else): a call from a layer into one above it fails that link.
 find_package(NLopt CONFIG REQUIRED)
 
-add_library(calidem_calibration
-  calib/calibrate.cpp
-  calib/evaluation_store.cpp
-  calib/history.cpp
-  calib/lab_test_model.cpp
-  calib/map_fit.cpp
-  calib/predict.cpp
-  calib/problems.cpp
-  calib/misfit.cpp
-  calib/parameters.cpp
-  calib/sensitivity.cpp
-  calib/runs_lock.cpp
-  calib/sensitivity_study.cpp
-  calib/standin_model.cpp
-  calib/status.cpp
-  calib/study.cpp
-  data/lab_data.cpp
-  data/wpd_import.cpp
+add_library(calidem_data data/lab_data.cpp data/wpd_import.cpp)
+target_link_libraries(calidem_data PUBLIC calidem_dem PRIVATE calidem_warnings)
+
+add_library(calidem_lab
   lab/cell.cpp
   lab/ept.cpp
-  lab/result_json.cpp
-  lab/run_folder.cpp
   lab/k0.cpp
   lab/procedures.cpp
   lab/provenance.cpp
+  lab/result_json.cpp
+  lab/run_folder.cpp
   lab/spec.cpp
-  lab/study_cases.cpp
   lab/stage.cpp
-  report/case_files.cpp
-  report/study_report.cpp
+  lab/study_cases.cpp
 )
-target_link_libraries(calidem_calibration PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
+target_link_libraries(calidem_lab PUBLIC calidem_dem PRIVATE calidem_warnings)
+
+add_library(calidem_report report/case_files.cpp report/study_report.cpp)
+target_link_libraries(calidem_report PUBLIC calidem_lab calidem_data PRIVATE calidem_warnings)
 
 # The numerical core of the surrogate Bayesian search (issue 30): a Gaussian process on Eigen
 # (hyperparameters fitted with NLopt) and an affine-invariant ensemble sampler. calidem_dem only
@@ -42,6 +39,43 @@ add_library(calidem_search
   search/gaussian_process.cpp
 )
 target_link_libraries(calidem_search PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
+
+add_library(calidem_calib
+  calib/calibrate.cpp
+  calib/evaluation_store.cpp
+  calib/history.cpp
+  calib/lab_test_model.cpp
+  calib/map_fit.cpp
+  calib/misfit.cpp
+  calib/parameters.cpp
+  calib/predict.cpp
+  calib/problems.cpp
+  calib/runs_lock.cpp
+  calib/sensitivity.cpp
+  calib/sensitivity_study.cpp
+  calib/standin_model.cpp
+  calib/status.cpp
+  calib/study.cpp
+)
+target_link_libraries(calidem_calib PUBLIC calidem_lab calidem_data calidem_search PRIVATE NLopt::nlopt
+                                                                                        calidem_warnings)
+
+# The kernel benchmark's harness (calidem bench, and other drivers or profilers).
+add_library(calidem_bench bench/workload.cpp)
+target_link_libraries(calidem_bench PUBLIC calidem_lab PRIVATE calidem_warnings)
+
+# What the tests and the program link: the whole wing.
+add_library(calidem_calibration INTERFACE)
+target_link_libraries(calidem_calibration INTERFACE calidem_calib calidem_report)
+
+foreach(layer data lab report search calib bench)
+  add_executable(calidem_layer_${layer} ${PROJECT_SOURCE_DIR}/cmake/layer_check.cpp)
+  target_link_libraries(calidem_layer_${layer} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,calidem_${layer}>")
+endforeach()
+target_link_libraries(calidem_layer_report PRIVATE calidem_lab calidem_data)
+target_link_libraries(calidem_layer_search PRIVATE NLopt::nlopt)
+target_link_libraries(calidem_layer_bench PRIVATE calidem_lab)
+target_link_libraries(calidem_layer_calib PRIVATE calidem_lab calidem_data calidem_search NLopt::nlopt)
 
 # The command line: CLI11 (header-only) parses it; each cli/*.cpp registers one subcommand.
 find_package(CLI11 CONFIG REQUIRED)
@@ -62,7 +96,7 @@ add_executable(calidem
   cli/sensitivity.cpp
   cli/status.cpp
 )
-target_link_libraries(calidem PRIVATE calidem_calibration calidem_dem calidem_warnings CLI11::CLI11)
+target_link_libraries(calidem PRIVATE calidem_calibration calidem_bench calidem_dem calidem_warnings CLI11::CLI11)
 # `calidem plot` finds scripts/plot_report.py in the source tree it was built from.
 target_compile_definitions(calidem PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -72,6 +106,6 @@ add_custom_target(calidem_git_commit
           -P ${PROJECT_SOURCE_DIR}/cmake/git_commit.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.hpp
   COMMENT "git commit")
-add_dependencies(calidem_calibration calidem_git_commit)
-target_include_directories(calidem_calibration PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(calidem_calibration PRIVATE CALIDEM_VERSION="${PROJECT_VERSION}")
+add_dependencies(calidem_lab calidem_git_commit)
+target_include_directories(calidem_lab PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(calidem_lab PRIVATE CALIDEM_VERSION="${PROJECT_VERSION}")
