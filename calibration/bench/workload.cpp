@@ -5,6 +5,8 @@
 #include "dem/input_error.hpp"
 #include "dem/insertion.hpp"
 #include "dem/io/checkpoint.hpp"
+#include "dem/io/durable_file.hpp"
+#include "dem/io/sha256.hpp"
 #include "dem/settle.hpp"
 
 #include <algorithm>
@@ -13,9 +15,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <omp.h>
+#include <sstream>
 #include <stdexcept>
 #include <sys/resource.h>
 #include <unistd.h>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -63,7 +67,29 @@ double mould_radius_for(const Workload& w) {
   return 0.020 * std::cbrt(static_cast<double>(w.spheres) / 20000.0);
 }
 
-/// Pours the bodies into the cylinder and lets them settle (untimed).
+/// The centres of a positions file: `count` lines of "x y z" (m). InputError naming the file and
+/// line otherwise.
+std::vector<Vec3> read_positions(const std::string& file, std::size_t count) {
+  std::istringstream in(io::read_file(file));
+  std::vector<Vec3> out;
+  std::string line;
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream l(line);
+    double x, y, z;
+    std::string rest;
+    if (!(l >> x >> y >> z) || (l >> rest) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+      throw InputError(file + ":" + std::to_string(n), "not a line of three finite numbers \"x y z\" (m)");
+    out.emplace_back(x, y, z);
+  }
+  if (out.size() != count)
+    throw InputError(file, "holds " + std::to_string(out.size()) + " positions, not the " +
+                               std::to_string(count) + " spheres asked for (--spheres)");
+  return out;
+}
+
+/// Pours the bodies into the cylinder (or places them at a positions file's centres) and lets
+/// them settle (untimed).
 Bed make_bed(const Workload& w) {
   const bool pairs = w.name == 'B';
   const std::size_t bodies = pairs ? w.spheres / 2 : w.spheres;
@@ -84,13 +110,19 @@ Bed make_bed(const Workload& w) {
   world.add_wall(plane_wall("base", Vec3::Zero(), Vec3::UnitZ(), {table2().contact.platen_friction, 0.0}));
   world.add_wall(cylinder_wall("mould", {0, 0, mould_radius, -1.0, 10.0}, {0.0, 0.0}));
 
-  // Loose random placement (bounding-sphere packing fraction about 0.2), falling at 0.5 m/s.
-  const double column = loose_column_height(t, bodies, mould_radius, 0.2);
-  Rng rng(20261214);
-  const auto placed = random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
-                                        t, bodies, 0.05 * table2().particles.radius, rng);
-  if (placed.size() < bodies) throw std::runtime_error("bench: could not place all bodies");
-  for (const auto& p : placed) world.add_body(tid, p.position, p.orientation, Vec3(0, 0, -0.5));
+  if (!w.positions.empty()) {
+    // At rest where another code starts, so that both settle the same bed.
+    const auto centres = read_positions(w.positions, bodies);
+    for (const Vec3& c : centres) world.add_body(tid, c, Quat::Identity(), Vec3::Zero());
+  } else {
+    // Loose random placement (bounding-sphere packing fraction about 0.2), falling at 0.5 m/s.
+    const double column = loose_column_height(t, bodies, mould_radius, 0.2);
+    Rng rng(20261214);
+    const auto placed = random_placements({0, 0, mould_radius, t.bounding_radius, t.bounding_radius + column},
+                                          t, bodies, 0.05 * table2().particles.radius, rng);
+    if (placed.size() < bodies) throw std::runtime_error("bench: could not place all bodies");
+    for (const auto& p : placed) world.add_body(tid, p.position, p.orientation, Vec3(0, 0, -0.5));
+  }
 
   std::printf("settling %zu bodies (%zu spheres) in a %.1f mm cylinder on %d threads ...\n", bodies,
               world.spheres().size(), 2e3 * mould_radius, omp_get_max_threads());
@@ -114,9 +146,10 @@ Bed make_bed(const Workload& w) {
 
 /// What identifies a settled bed: a saved bed is reused only for the same workload.
 std::string bed_identity(const Workload& w) {
-  return nlohmann::json{
-      {"workload", std::string(1, w.name)}, {"spheres", w.spheres}, {"surface_energy", w.surface_energy}}
-      .dump();
+  nlohmann::json j = {
+      {"workload", std::string(1, w.name)}, {"spheres", w.spheres}, {"surface_energy", w.surface_energy}};
+  if (!w.positions.empty()) j["positions_sha256"] = io::sha256_hex(io::read_file(w.positions));
+  return j.dump();
 }
 
 } // namespace

@@ -20,6 +20,9 @@ struct Workload {
   char name;             // 'A' or 'B'
   std::size_t spheres;   // target number of spheres
   double surface_energy; // J/m^2 (B only)
+  // A: the spheres' starting centres ("x y z" in m per line, at rest), e.g. the lattice another
+  // code starts from (scripts/peer/gen_lattice.py), instead of the random pour. Empty: the pour.
+  std::string positions;
 };
 
 /// The bed: its World, the mould radius (m) and the top platen's wall index once added.

@@ -3,6 +3,7 @@
 #include "calibration/bench/workload.hpp"
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/options.hpp"
+#include "dem/input_error.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -32,6 +33,7 @@ struct BenchOptions {
   double surface_energy = 8.0; // J/m^2
   long repeat = 1;
   std::string bed;            // empty: pour and settle, not saved
+  std::string positions;      // empty: the random pour
   std::optional<double> skin; // fraction of the smallest radius; not given: the kernel's default
 };
 
@@ -40,7 +42,9 @@ int run_bench(const BenchOptions& a) {
   const std::vector<int> threads =
       thread_counts(a.threads.empty() ? std::to_string(omp_get_max_threads()) : a.threads);
   const long repeat = a.repeat;
-  const bench::Workload w{a.workload[0], static_cast<std::size_t>(a.spheres), a.surface_energy};
+  if (!a.positions.empty() && a.workload != "A")
+    throw dem::InputError("--positions", "places spheres: only for workload A (spheres, Hertz-Mindlin)");
+  const bench::Workload w{a.workload[0], static_cast<std::size_t>(a.spheres), a.surface_energy, a.positions};
   // The untimed pour on every core: the settled bed does not depend on the thread count (the
   // kernel is bitwise thread-count independent), and a 320,000-sphere pour takes hours on one.
   omp_set_num_threads(std::max(omp_get_max_threads(), *std::max_element(threads.begin(), threads.end())));
@@ -125,6 +129,12 @@ Command add_bench(CLI::App& app) {
       ->type_name("G")
       ->check(number_in({0, 1000}, "J/m^2"))
       ->capture_default_str();
+  sub->add_option("--positions", o->positions,
+                  "workload A: start the spheres at rest at these centres (a file of \"x y z\" lines, m), as "
+                  "another code does, instead of the random pour")
+      ->type_name("FILE")
+      ->check(CLI::ExistingFile)
+      ->default_str("the random pour");
   sub->add_option("--bed", o->bed, "settled bed: read when it holds this workload's, else saved there")
       ->type_name("FILE")
       ->check(output_file_path())
