@@ -65,7 +65,9 @@ int run_predict(const PredictOptions& a, const Args& args) {
                  "calidem predict: warning: MC %g %% is outside the calibrated range [%g, %g] %%: "
                  "extrapolated\n",
                  mc, m.mc_min, m.mc_max);
-  nlohmann::json j = {{"mc_percent", mc},
+  nlohmann::json j = {{"format", "calidem-prediction"},
+                      {"format_version", 1},
+                      {"mc_percent", mc},
                       {"surface_energy_J_m2", p.surface_energy},
                       {"form", form},
                       {"extrapolated", p.extrapolated},

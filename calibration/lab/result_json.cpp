@@ -160,6 +160,8 @@ json ept_summary_json(const TestSpec& spec, const TestSpec& run, const json& lev
   cost.add(path.stages);
   const LinearFit fit = fit_line(s1, su);
   return {
+      {"format", "calidem-ept-summary"},
+      {"format_version", 1},
       {"test", "ept"},
       {"provenance", provenance()},
       {"built_by_commits", commits},

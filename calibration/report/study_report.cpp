@@ -294,7 +294,9 @@ json study_report(const json& study, const std::string& study_file, const std::s
     }
     cases.push_back(entry);
   }
-  return {{"report", "lab-test study"},
+  return {{"format", "calidem-lab-test-study-report"},
+          {"format_version", 1},
+          {"report", "lab-test study"},
           {"replicate_groups", replicate_groups(study["cases"], cases)},
           {"study", study_file},
           {"study_config", study},
