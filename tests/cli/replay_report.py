@@ -30,6 +30,8 @@ def differences(a, b, path=""):
         for k in sorted(set(a) | set(b)):
             if k in IGNORED:
                 continue
+            if k in ("format", "format_version") and k not in a and path == "":
+                continue  # a version-0 file (no format field) remade by a writer that adds it
             if k not in a or k not in b:
                 out.append(f"{path}/{k}: only in {'replay' if k in b else 'committed report'}")
             else:
