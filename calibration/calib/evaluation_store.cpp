@@ -1,6 +1,7 @@
 #include "calibration/calib/evaluation_store.hpp"
 
 #include "calibration/lab/ept.hpp"
+#include "calibration/lab/run_folder.hpp"
 #include "dem/input_error.hpp"
 #include "dem/io/durable_file.hpp"
 #include "dem/io/hdf5_file.hpp"
@@ -42,20 +43,11 @@ void add_cost(StoredEvaluation& e, const std::vector<lab::StageLog>& stages) {
 
 } // namespace
 
-nlohmann::json spec_identity(nlohmann::json spec) {
-  if (!spec.is_object()) return spec;
-  spec.erase("name");
-  spec.erase("threads");
-  // A run started before the field existed ran with the value that reproduces the behaviour
-  // from before it (as lab::output::prepare reads such a folder).
-  if (spec.contains("protocol") && !spec["protocol"].contains("plateau_strain"))
-    spec["protocol"]["plateau_strain"] = 0.0;
-  return spec;
-}
-
 const StoredEvaluation* EvaluationStore::find(const std::string& name, const nlohmann::json& spec) const {
   const auto it = evaluations_.find(name);
-  if (it == evaluations_.end() || spec_identity(it->second.spec) != spec_identity(spec)) return nullptr;
+  if (it == evaluations_.end() ||
+      lab::output::spec_identity(it->second.spec) != lab::output::spec_identity(spec))
+    return nullptr;
   return &it->second;
 }
 

@@ -70,8 +70,4 @@ struct ArchiveCounts {
 /// results replace a stored entry of the same name: the same configuration gives the same).
 ArchiveCounts archive_run_folders(const std::string& evaluations_dir, EvaluationStore& store);
 
-/// The spec of a run folder's config.json with what does not change its results removed
-/// (the name, the thread count): equal for the same configuration.
-nlohmann::json spec_identity(nlohmann::json spec);
-
 } // namespace calidem::calib

@@ -84,6 +84,15 @@ std::optional<int> latest_checkpoint(const std::string& dir, int levels) {
   return std::nullopt;
 }
 
+nlohmann::json spec_identity(nlohmann::json spec) {
+  if (!spec.is_object()) return spec;
+  spec.erase("name");
+  spec.erase("threads");
+  if (spec.contains("protocol") && !spec["protocol"].contains("plateau_strain"))
+    spec["protocol"]["plateau_strain"] = 0.0;
+  return spec;
+}
+
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test) {
   fs::create_directories(fs::path(dir) / "checkpoints");
   // Files a run killed between a write and its rename left (write_file_atomically): this run is
@@ -97,25 +106,9 @@ void prepare(const std::string& dir, const TestSpec& spec, const std::string& te
   // commit, and each level file names its own.
   if (fs::exists(path)) {
     const auto theirs = read_json(path);
-    // The name is a label and the thread count does not change results: neither makes it
-    // another configuration.
-    const auto identity = [](nlohmann::json s) {
-      if (s.is_object()) {
-        s.erase("name");
-        s.erase("threads");
-      }
-      return s;
-    };
-    // A field added after a run was started is absent from its config.json; that run ran with
-    // the value that reproduces the behaviour from before the field existed.
-    const auto with_added_fields = [](nlohmann::json s) {
-      if (s.is_object() && s.contains("protocol") && !s["protocol"].contains("plateau_strain"))
-        s["protocol"]["plateau_strain"] = 0.0;
-      return s;
-    };
     if (!theirs.is_object()) throw DamagedRunFile(path, "not a JSON object");
     if (theirs.value("test", "") != test ||
-        identity(with_added_fields(theirs.value("spec", nlohmann::json()))) != identity(mine["spec"]))
+        spec_identity(theirs.value("spec", nlohmann::json())) != spec_identity(mine["spec"]))
       throw dem::InputError(dir, "holds a run of another configuration (see its config.json); choose another "
                                  "output folder or delete this one to start afresh");
     return;

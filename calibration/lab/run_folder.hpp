@@ -88,6 +88,10 @@ std::optional<int> latest_checkpoint(const std::string& dir, int levels);
 
 /// Creates the folder; writes config.json, or checks that the existing one holds `spec`.
 void prepare(const std::string& dir, const TestSpec& spec, const std::string& test);
+/// What makes two config.json specs the same configuration: equal after this. The name is a
+/// label and the thread count does not change results; a field added after a run was started
+/// takes the value that reproduces the behaviour from before it existed.
+nlohmann::json spec_identity(nlohmann::json spec);
 /// Writes JSON to path with dem::io::write_file_atomically: a killed run or a full disk never
 /// leaves half a file (IoError on failure).
 void write_json(const std::string& path, const nlohmann::json& j);
