@@ -285,7 +285,7 @@ private:
 };
 
 json problem_report(const Study& s, const Problem& p, const Runner& run, const std::vector<json>& stages,
-                    json& moisture_out) {
+                    json& moisture_out, ProblemOutcome& outcome, std::vector<FittedMoisture>& fitted_out) {
   const auto& all = run.all();
   const auto b = run.best();
   long failed = 0;
@@ -297,6 +297,7 @@ json problem_report(const Study& s, const Problem& p, const Runner& run, const s
     }
   double wall = 0;
   for (const auto& r : all) wall += r.wall_s;
+  outcome = {p.name, b.has_value(), 0, {}, static_cast<long>(all.size()), wall};
   json pr = {{"name", p.name},
              {"moisture_mc_percent", json::array()},
              {"dimension", p.coordinates.size()},
@@ -315,6 +316,8 @@ json problem_report(const Study& s, const Problem& p, const Runner& run, const s
     return pr;
   }
   const EvaluationRecord& best = all[*b];
+  outcome.misfit = best.misfit;
+  outcome.terms = best.terms;
   pr["fitted"] = true;
   pr["best_evaluation"] = *b;
   pr["misfit"] = best.misfit;
@@ -339,6 +342,7 @@ json problem_report(const Study& s, const Problem& p, const Runner& run, const s
     const MoistureTarget& t = s.moisture[p.mcs[k]];
     const MoistureRecord& mr = best.moisture[k];
     const MoistureMisfit mm = compute_misfit(s, t, mr.outputs);
+    fitted_out.push_back({t.mc_percent, mr.parameters, mm.terms, mm.flow_function_r2});
     json points = json::array();
     for (const auto& pt : mm.points) points.push_back(pt.to_json());
     json e = {{"mc_percent", t.mc_percent},
@@ -423,6 +427,8 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   const Concurrency mc_threads{inner.workers > 1 ? static_cast<int>(most_mcs) : 1, inner.dem_threads};
   struct Outcome {
     json problem, moisture = json::array();
+    ProblemOutcome summary;
+    std::vector<FittedMoisture> fitted;
     long computed = 0, replayed = 0;
     bool budget_reached = false;
   };
@@ -459,7 +465,7 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
         const std::vector<double> xb = run.all()[*b].x;
         for (int r = 1; r < s.replicates; ++r) run.evaluate(xb, Stage::replicate, s.seed + std::uint64_t(r));
       }
-      out.problem = problem_report(s, p, run, stages, out.moisture);
+      out.problem = problem_report(s, p, run, stages, out.moisture, out.summary, out.fitted);
     } catch (const BudgetReached&) {
       out.budget_reached = true;
     }
@@ -473,6 +479,8 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     budget_reached = budget_reached || out.budget_reached;
     problems.push_back(std::move(out.problem));
     for (auto& m : out.moisture) moisture.push_back(std::move(m));
+    result.problems.push_back(out.summary);
+    for (const auto& f : out.fitted) result.moisture.push_back(f);
   }
   if (budget_reached) {
     result.complete = false;
@@ -481,18 +489,24 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   std::sort(moisture.begin(), moisture.end(), [](const json& a, const json& b) {
     return a["mc_percent"].get<double>() < b["mc_percent"].get<double>();
   });
+  std::stable_sort(
+      result.moisture.begin(), result.moisture.end(),
+      [](const FittedMoisture& a, const FittedMoisture& b) { return a.mc_percent < b.mc_percent; });
   MisfitTerms total;
   double misfit = 0, eval_wall = 0;
   long evaluations = 0;
-  for (const auto& p : problems) {
-    evaluations += p["evaluations"]["total"].get<long>();
-    eval_wall += p["evaluation_wall_s"].get<double>();
-    if (!p["fitted"].get<bool>()) continue;
-    misfit += p["misfit"].get<double>();
-    total.flow_function += p["misfit_terms"]["flow_function"].get<double>();
-    total.bulk_density += p["misfit_terms"]["bulk_density"].get<double>();
-    total.k0 += p["misfit_terms"]["k0"].get<double>();
+  for (const ProblemOutcome& p : result.problems) {
+    evaluations += p.evaluations;
+    eval_wall += p.evaluation_wall_s;
+    if (!p.fitted) continue;
+    misfit += p.misfit;
+    total.flow_function += p.terms.flow_function;
+    total.bulk_density += p.terms.bulk_density;
+    total.k0 += p.terms.k0;
   }
+  result.misfit = misfit;
+  result.terms = total;
+  result.evaluations = evaluations;
   json data_files = json::array();
   data_files.push_back({{"path", s.lab_data_file}, {"sha256", dem::io::sha256_file(s.lab_data_file)}});
   result.complete = true;

@@ -30,11 +30,35 @@ struct CalibrationOptions {
   int cores = 0;                 // cores to use for problems run at once (0: all of the machine's)
 };
 
+/// The fitted point of one moisture content (SI), as the report gives it.
+struct FittedMoisture {
+  double mc_percent = 0;
+  lab::ContactSpec parameters; // the calibrated fields at the fit (parameters()), the study's elsewhere
+  MisfitTerms terms;           // of this moisture content at the fit
+  double flow_function_r2 = 0;
+};
+
+/// One problem's outcome: the misfit of its best evaluation, what it cost.
+struct ProblemOutcome {
+  std::string name;
+  bool fitted = false; // false: no evaluation succeeded
+  double misfit = 0;   // of the best evaluation (the penalty scale when none succeeded)
+  MisfitTerms terms;
+  long evaluations = 0;
+  double evaluation_wall_s = 0; // s, summed over its evaluations
+};
+
 struct CalibrationResult {
   bool complete = false; // false: stopped by max_new_evaluations; rerun to continue
   long computed = 0;     // evaluations computed in this run
   long replayed = 0;     // answered from the history
-  nlohmann::json report; // the study report (complete runs only)
+  // Complete runs only:
+  std::vector<ProblemOutcome> problems;
+  std::vector<FittedMoisture> moisture; // by moisture content
+  double misfit = 0;                    // summed over the fitted problems
+  MisfitTerms terms;
+  long evaluations = 0;
+  nlohmann::json report; // the study report, written from the above and the evaluations (file edge)
 };
 
 /// The model a study asks for ("standin" or "lab"; the lab model keeps its folders in runs_dir).

@@ -84,18 +84,13 @@ int run_calibrate(const CalibrateOptions& a, const Args& args) {
   const std::string file = (fs::path(out) / "report.json").string();
   lab::output::write_json(file, r.report);
   std::printf("%ld evaluation(s): %ld computed, %ld replayed from the history; misfit %.6g -> %s\n",
-              r.report["evaluations"].get<long>(), r.computed, r.replayed, r.report["misfit"].get<double>(),
-              file.c_str());
-  for (const auto& m : r.report["moisture"]) {
-    const auto& p = m["parameters"];
+              r.evaluations, r.computed, r.replayed, r.misfit, file.c_str());
+  for (const auto& m : r.moisture) {
+    const auto& p = m.parameters;
     std::printf("  MC %g %%: surface energy %.4g J/m^2, k1 %.4g, k2 %.4g, mu_s %.4g, mu_r %.4g; misfit %.4g "
                 "(flow function %.4g, bulk density %.4g, K0 %.4g), flow function R^2 %.3f\n",
-                m["mc_percent"].get<double>(), p["surface_energy_J_m2"].get<double>(),
-                p["k1_N_m1_5"].get<double>(), p["k2_N_m1_5"].get<double>(),
-                p["sliding_friction"].get<double>(), p["rolling_friction"].get<double>(),
-                m["misfit"].get<double>(), m["misfit_terms"]["flow_function"].get<double>(),
-                m["misfit_terms"]["bulk_density"].get<double>(), m["misfit_terms"]["k0"].get<double>(),
-                m["flow_function_r2"].get<double>());
+                m.mc_percent, p.surface_energy, p.k1, p.k2, p.sliding_friction, p.rolling_friction,
+                m.terms.total(), m.terms.flow_function, m.terms.bulk_density, m.terms.k0, m.flow_function_r2);
   }
   return plot_if_available(file, "calibrate");
 }
