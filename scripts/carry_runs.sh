@@ -2,8 +2,8 @@
 # What an unfinished long study needs to continue in another checkout, staged with git add -f
 # (runs/ is ignored): its history.h5, RUNS/evaluations.h5 (calidem archive: the compact results
 # of its finished evaluations), and of each unfinished run its config.json, finished
-# level_K.json and one latest checkpoint, gzip-compressed. Never records, curves or finished
-# runs' folders.
+# level_K.json and one latest checkpoint, gzip-compressed; of an EPT study's finished case its
+# config.json and summary.json, compressed (level and summary files hold curves as JSON text). Never records or checkpoints of finished runs.
 #   scripts/carry_runs.sh RUNS...          stage for carrying (commit afterwards, saying unfinished)
 #   scripts/carry_runs.sh --unpack RUNS... after a checkout: restore the compressed checkpoints
 #   scripts/carry_runs.sh --drop RUNS...   the study has finished: remove its files from git
@@ -25,7 +25,7 @@ for top in "$@"; do
     echo "dropped $top from git (the files stay on disk)"
     continue ;;
   unpack)
-    find "$top" -path '*/checkpoints/*.h5.gz' -print0 | while IFS= read -r -d '' gz; do
+    find "$top" \( -path '*/checkpoints/*.h5.gz' -o -name '*.json.gz' \) -print0 | while IFS= read -r -d '' gz; do
       gunzip -kf "$gz" && echo "unpacked $gz"
     done
     continue ;;
@@ -53,10 +53,18 @@ for top in "$@"; do
       for f in "$dir"/summary.json "$dir"/failed.json "$dir"/level_*.json; do
         [ -f "$f" ] && files+=("$f")
       done
-      [ -f "$dir/summary.json" ] && files=("$dir/config.json" "$dir/summary.json")
+      # A finished case: its summary, compressed (its curves are JSON text; --unpack restores it).
+      if [ -f "$dir/summary.json" ]; then
+        gzip -kf -9 "$dir/summary.json"
+        files=("$dir/config.json" "$dir/summary.json.gz")
+      fi
     else
       files=("$dir/config.json")
-      for f in "$dir"/level_*.json; do [ -f "$f" ] && files+=("$f"); done
+      for f in "$dir"/level_*.json; do
+        [ -f "$f" ] || continue
+        gzip -kf -9 "$f"
+        files+=("$f.gz")
+      done
       for f in "$dir"/checkpoints/*.h5; do
         [ -f "$f" ] || continue
         gzip -kf -6 "$f"
