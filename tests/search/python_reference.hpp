@@ -4,12 +4,14 @@
 // not a skip, so that a machine without them cannot pass these tests unnoticed.
 #include "tests/temp_dir.hpp"
 
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace calidem::test {
 
@@ -32,6 +34,14 @@ inline nlohmann::json run_python_reference(const std::string& script, const nloh
   }
   std::ifstream o(out);
   return nlohmann::json::parse(o);
+}
+
+/// A matrix as the rows a reference script reads from its JSON input.
+inline std::vector<std::vector<double>> rows(const Eigen::MatrixXd& m) {
+  std::vector<std::vector<double>> r(static_cast<std::size_t>(m.rows()));
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r[static_cast<std::size_t>(i)].push_back(m(i, j));
+  return r;
 }
 
 } // namespace calidem::test

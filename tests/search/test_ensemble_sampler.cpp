@@ -16,6 +16,7 @@
 
 using namespace calidem;
 using namespace calidem::search;
+using calidem::test::rows;
 using nlohmann::json;
 
 namespace {
@@ -61,13 +62,6 @@ Eigen::MatrixXd initial_walkers(int walkers, const Eigen::VectorXd& centre, doub
   for (int w = 0; w < walkers; ++w)
     for (Eigen::Index k = 0; k < centre.size(); ++k) x(w, k) = centre(k) + dem::uniform(rng, -spread, spread);
   return x;
-}
-
-std::vector<std::vector<double>> rows(const Eigen::MatrixXd& m) {
-  std::vector<std::vector<double>> r(m.rows());
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r[i].push_back(m(i, j));
-  return r;
 }
 
 /// Fraction of the column's samples at or below v: the empirical distribution function.

@@ -13,6 +13,7 @@
 
 using namespace calidem;
 using namespace calidem::search;
+using calidem::test::rows;
 using nlohmann::json;
 
 namespace {
@@ -38,13 +39,6 @@ Eigen::MatrixXd test_points() {
   for (Eigen::Index i = 0; i < x.rows(); ++i) x.row(i) << dem::uniform01(rng), dem::uniform01(rng);
   x.row(0) << 0.0, 1.0; // a corner: extrapolation, large variance
   return x;
-}
-
-std::vector<std::vector<double>> rows(const Eigen::MatrixXd& m) {
-  std::vector<std::vector<double>> r(m.rows());
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r[i].push_back(m(i, j));
-  return r;
 }
 
 std::vector<double> vec(const Eigen::VectorXd& v) {
