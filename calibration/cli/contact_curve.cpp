@@ -1,5 +1,6 @@
 // `calidem contact-curve PARAMS.json OVERLAPS.csv`: one sphere-sphere EEPA contact driven through
-// a prescribed overlap history, printed as CSV (overlap,force,plastic_overlap,branch). It shows
+// a prescribed overlap history, printed as CSV (overlap,force,plastic_overlap,branch); PARAMS may
+// hold the EEPA "rules" object (dem/contact/eepa.hpp) beside the numbers. It shows
 // the hysteresis loop a parameter set produces before a calibration is spent on it. The column
 // names are a public contract.
 #include "calibration/cli/commands.hpp"
@@ -73,12 +74,13 @@ CurveInput read_params(const std::string& file) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (has_field(radii_fields(), it.key())) {
       radii[it.key()] = it.value();
-    } else if (has_field(dem::EepaParams::fields(), it.key())) {
+    } else if (has_field(dem::EepaParams::fields(), it.key()) || it.key() == "rules") {
       eepa[it.key()] = it.value();
     } else {
       std::string allowed;
       for (const auto& f : dem::EepaParams::fields()) allowed += std::string(f.name) + ", ";
       for (const auto& f : radii_fields()) allowed += std::string(f.name) + ", ";
+      allowed += "rules, ";
       allowed.resize(allowed.size() - 2);
       throw dem::InputError(file + "." + it.key(), "unknown key (allowed: " + allowed + ")");
     }

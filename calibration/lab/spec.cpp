@@ -156,6 +156,7 @@ nlohmann::json TestSpec::to_json() const {
   j["threads"] = threads;
   j["particles"] = dem::fields_to_json(particles, ParticleSpec::fields());
   j["contact"] = dem::fields_to_json(contact, ContactSpec::fields());
+  if (!contact.eepa_rules.is_default()) j["eepa_rules"] = dem::to_json(contact.eepa_rules);
   j["cell"] = dem::fields_to_json(cell, CellSpec::fields());
   j["protocol"] = dem::fields_to_json(protocol, ProtocolSpec::fields());
   j["scaling"] = dem::fields_to_json(scaling, FidelitySpec::fields());
@@ -184,16 +185,16 @@ void parse_section(const nlohmann::json& j, const std::string& path, const char*
 
 TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path, "must be a JSON object");
-  static const char* known[] = {"name",          "fidelity", "seed",     "threads",  "particles",
-                                "contact",       "cell",     "protocol", "scaling",  "sigma_1_kPa",
-                                "k0_stress_kPa", "comment",  "compare",  "reference"};
+  static const char* known[] = {"name",        "fidelity",      "seed",       "threads",  "particles",
+                                "contact",     "cell",          "eepa_rules", "protocol", "scaling",
+                                "sigma_1_kPa", "k0_stress_kPa", "comment",    "compare",  "reference"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
     if (!ok)
       throw InputError(path + "." + it.key(),
                        "unknown key (allowed: name, fidelity, seed, threads, particles, "
-                       "contact, cell, protocol, scaling, sigma_1_kPa, k0_stress_kPa, "
+                       "contact, cell, eepa_rules, protocol, scaling, sigma_1_kPa, k0_stress_kPa, "
                        "comment, compare, reference)");
   }
   const std::string fidelity = j.value("fidelity", std::string("full"));
@@ -219,6 +220,8 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
   }
   parse_section(j, path, "particles", ParticleSpec::fields(), s.particles);
   parse_section(j, path, "contact", ContactSpec::fields(), s.contact);
+  if (j.contains("eepa_rules"))
+    s.contact.eepa_rules = dem::parse_eepa_rules(j["eepa_rules"], path + ".eepa_rules");
   parse_section(j, path, "cell", CellSpec::fields(), s.cell);
   parse_section(j, path, "protocol", ProtocolSpec::fields(), s.protocol);
   const FidelitySpec preset_scaling = s.scaling;
@@ -274,6 +277,7 @@ dem::ContactModel contact_model(const ContactSpec& c) {
   p.n = c.n;
   p.x = c.x;
   p.surface_energy = c.surface_energy;
+  p.rules = c.eepa_rules;
   const dem::ElasticMaterial mat{c.youngs_modulus, c.poisson_ratio};
   return {dem::EepaLaw{dem::EepaDampedNormal{dem::EepaNormal(p), {}},
                        dem::MindlinTangential{

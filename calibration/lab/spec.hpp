@@ -3,6 +3,7 @@
 // (mould and platens), the rainfall fill, the loading protocol and the fidelity level. Plain
 // values with one descriptor per struct (dem/param_fields.hpp), so JSON parsing, range checks
 // and reports read one list. SI units inside; stress lists in the JSON are in kPa and say so.
+#include "dem/contact/eepa.hpp"
 #include "dem/param_fields.hpp"
 #include "dem/world.hpp"
 
@@ -41,6 +42,9 @@ struct ContactSpec {
   double wall_friction = 0.0;   // mould wall, sliding
   double platen_friction = 0.5; // top and bottom platens, sliding
   double tangential_stiffness_multiplier = 1;
+  // Not a number, so not a field: in a spec file the top-level "eepa_rules" object, written
+  // only when it differs from the seed's rules (so that specs written before it compare equal).
+  dem::EepaRules eepa_rules;
   static const std::array<dem::Field<ContactSpec>, 13>& fields();
 
   /// EEPA plasticity ratio.

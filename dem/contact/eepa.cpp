@@ -1,5 +1,9 @@
 #include "dem/contact/eepa.hpp"
 
+#include <string>
+#include <string_view>
+#include <utility>
+
 namespace dem {
 
 const std::array<Field<EepaParams>, 6>& EepaParams::fields() {
@@ -25,9 +29,54 @@ void EepaParams::validate(const std::string& path) const {
 }
 
 EepaParams parse_eepa_params(const nlohmann::json& j, const std::string& path) {
-  const EepaParams p = parse_fields(j, path, EepaParams::fields());
+  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  nlohmann::json numbers = j;
+  numbers.erase("rules");
+  EepaParams p = parse_fields(numbers, path, EepaParams::fields());
+  if (j.contains("rules")) p.rules = parse_eepa_rules(j["rules"], path + ".rules");
   p.validate(path);
   return p;
+}
+
+namespace {
+constexpr std::array<std::pair<EepaRules::CappedMinimum, std::string_view>, 2> capped_minimum_names{{
+    {EepaRules::CappedMinimum::on_unloading_branch, "on_unloading_branch"},
+    {EepaRules::CappedMinimum::half_plastic_overlap, "half_plastic_overlap"},
+}};
+} // namespace
+
+EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path) {
+  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  EepaRules r;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string where = path + "." + it.key();
+    if (it.key() == "capped_minimum") {
+      const std::string v = it->is_string() ? it->get<std::string>() : "";
+      bool found = false;
+      for (const auto& [rule, name] : capped_minimum_names)
+        if (v == name) {
+          r.capped_minimum = rule;
+          found = true;
+        }
+      if (!found)
+        throw InputError(where, "must be \"on_unloading_branch\" (dmin^n = dp^n / 2, the seed's) or "
+                                "\"half_plastic_overlap\" (dmin = dp / 2, LIGGGHTS's), got " +
+                                    it->dump());
+    } else if (it.key() == "wall_adhesion") {
+      if (!it->is_boolean()) throw InputError(where, "must be true or false, got " + it->dump());
+      r.wall_adhesion = it->get<bool>();
+    } else {
+      throw InputError(where, "unknown key (allowed: capped_minimum, wall_adhesion)");
+    }
+  }
+  return r;
+}
+
+nlohmann::json to_json(const EepaRules& r) {
+  std::string_view name;
+  for (const auto& [rule, n] : capped_minimum_names)
+    if (rule == r.capped_minimum) name = n;
+  return {{"capped_minimum", std::string(name)}, {"wall_adhesion", r.wall_adhesion}};
 }
 
 std::string_view to_string(EepaBranch b) {

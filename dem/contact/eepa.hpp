@@ -21,6 +21,30 @@
 
 namespace dem {
 
+/// Where published EEPA implementations part ways for weakly loaded contacts (issue 28). The
+/// defaults are the seed paper's; the alternatives are those of LIGGGHTS-PUBLIC's `edinburgh`
+/// model, so that a study can measure what each does to a bulk test.
+struct EepaRules {
+  /// Where the adhesive branch ends when the pull-off drop is capped at 0.5 k2 dp^n (light
+  /// loads). on_unloading_branch: where the unloading branch reaches the capped force,
+  /// dmin^n = dp^n / 2 (the seed's eq. (1): every branch meets the next). half_plastic_overlap:
+  /// dmin = dp / 2 (LIGGGHTS): the same pull-off force reached at a smaller overlap, on an
+  /// adhesive branch 2^(x (1 - 1/n)) times as steep (1.41 for n = x = 1.5).
+  enum class CappedMinimum : std::uint8_t { on_unloading_branch, half_plastic_overlap };
+  CappedMinimum capped_minimum = CappedMinimum::on_unloading_branch;
+  /// Adhesion of a sphere against a wall (platen, mould). LIGGGHTS's model has none.
+  bool wall_adhesion = true;
+
+  bool is_default() const { return *this == EepaRules{}; }
+  bool operator==(const EepaRules&) const = default;
+};
+
+/// The rules as a JSON object ({"capped_minimum": "on_unloading_branch" | "half_plastic_overlap",
+/// "wall_adhesion": true | false}); every key optional. Unknown keys and values are errors
+/// naming `path`.
+EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path);
+nlohmann::json to_json(const EepaRules& r);
+
 struct EepaParams {
   double k1 = 0;             // N/m^n, virgin loading stiffness
   double k2 = 0;             // N/m^n, unloading/reloading stiffness, >= k1
@@ -28,13 +52,15 @@ struct EepaParams {
   double n = 1.5;            // 1, stiffness exponent
   double x = 1.5;            // 1, adhesive branch exponent
   double surface_energy = 0; // J/m^2
+  EepaRules rules;           // pull-off rules of weakly loaded contacts (not a number: no Field)
 
   static const std::array<Field<EepaParams>, 6>& fields();
   /// Every field's range, then the cross-field rule k2 >= k1 (reported at path + ".k2").
   void validate(const std::string& path) const;
 };
 
-/// Reads EepaParams from a JSON object (unknown keys, missing k1/k2 and bad ranges are errors).
+/// Reads EepaParams from a JSON object (unknown keys, missing k1/k2 and bad ranges are errors);
+/// an optional "rules" object sets EepaParams::rules.
 EepaParams parse_eepa_params(const nlohmann::json& j, const std::string& path);
 
 enum class EepaBranch : std::uint8_t { loading, unloading, adhesive, separated };
@@ -117,7 +143,7 @@ public:
   /// fmin = f0 - min(1.5 pi surface_energy a, 0.5 k2 dp^n): the most attractive force on the
   /// unloading path of a contact with history h (the cap included).
   double pull_off_force(const EepaHistory& h, const ContactGeometry& g) const {
-    return p_.f0 - adhesive_drop(h, g);
+    return p_.f0 - adhesive_drop(h, g).value;
   }
 
   const EepaParams& params() const { return p_; }
@@ -128,20 +154,31 @@ private:
   // d^x from d^n: no root needed, and no pow at all when x == n (the default).
   double pow_x_from_pow_n(double v) const { return x_is_n_ ? v : std::pow(v, x_over_n_); }
 
+  struct Drop {
+    double value; // N, f0 - fmin
+    bool capped;  // at 0.5 k2 dp^n
+  };
   /// f0 - fmin, capped at 0.5 k2 dp^n so that lightly loaded contacts keep dmin > 0.
-  double adhesive_drop(const EepaHistory& h, const ContactGeometry& g) const {
-    if (pull_off_per_radius_ == 0) return 0; // saves the sqrt when there is no adhesion
+  Drop adhesive_drop(const EepaHistory& h, const ContactGeometry& g) const {
+    // pull_off_per_radius_ == 0 saves the sqrt when there is no adhesion
+    if (pull_off_per_radius_ == 0 || (!p_.rules.wall_adhesion && g.radius_2 == wall_radius))
+      return {0, false};
     const double a = plastic_contact_radius(plastic_overlap(h), g.radius_1, g.radius_2);
-    return std::min(pull_off_per_radius_ * a, 0.5 * p_.k2 * h.plastic_overlap_pow_n);
+    const double uncapped = pull_off_per_radius_ * a, cap = 0.5 * p_.k2 * h.plastic_overlap_pow_n;
+    return uncapped > cap ? Drop{cap, true} : Drop{uncapped, false};
   }
 
   /// The history after the overlap has reached a new maximum dmax (with dmax^n already known).
   EepaHistory grown_history(double dmax, double dmax_pow_n, const ContactGeometry& g) const {
     EepaHistory h{dmax, lambda_p_ * dmax_pow_n, 0};
-    const double drop = adhesive_drop(h, g);
-    if (drop > 0) {                                                     // then dp > 0
-      const double dmin_pow_n = h.plastic_overlap_pow_n - drop / p_.k2; // where (b) reaches fmin
-      h.kadh = drop / pow_x_from_pow_n(dmin_pow_n);                     // so that (c) does too
+    const Drop drop = adhesive_drop(h, g);
+    if (drop.value > 0) { // then dp > 0
+      if (drop.capped && p_.rules.capped_minimum == EepaRules::CappedMinimum::half_plastic_overlap) {
+        h.kadh = drop.value / pow_x(0.5 * plastic_overlap(h)); // (c) reaches fmin at dp / 2
+      } else {
+        const double dmin_pow_n = h.plastic_overlap_pow_n - drop.value / p_.k2; // where (b) reaches fmin
+        h.kadh = drop.value / pow_x_from_pow_n(dmin_pow_n);                     // so that (c) does too
+      }
     }
     return h;
   }

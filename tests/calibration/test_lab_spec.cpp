@@ -98,3 +98,21 @@ TEST_CASE("an output folder holding another configuration is refused") {
   CHECK_THROWS_AS(output::prepare(tmp.path("run"), b, "ept"), dem::InputError);
   CHECK_THROWS_AS(output::prepare(tmp.path("run"), a, "k0"), dem::InputError);
 }
+
+TEST_CASE("eepa_rules reach the contact law, and a spec at the seed's rules records none") {
+  const TestSpec seed = parse_test_spec(nlohmann::json::parse(R"({"fidelity": "reduced"})"), "t.json");
+  CHECK(seed.contact.eepa_rules.is_default());
+  CHECK_FALSE(seed.to_json().contains("eepa_rules")); // older records compare equal
+  const TestSpec peer = parse_test_spec(
+      nlohmann::json::parse(
+          R"({"eepa_rules": {"capped_minimum": "half_plastic_overlap", "wall_adhesion": false}})"),
+      "t.json");
+  const auto& law = std::get<dem::EepaLaw>(contact_model(peer.scaled().contact).law);
+  CHECK(law.normal.model.params().rules.capped_minimum ==
+        dem::EepaRules::CappedMinimum::half_plastic_overlap);
+  CHECK_FALSE(law.normal.model.params().rules.wall_adhesion);
+  const nlohmann::json j = peer.to_json();
+  REQUIRE(j.contains("eepa_rules"));
+  CHECK(parse_test_spec(j, "again").contact.eepa_rules == peer.contact.eepa_rules);
+  CHECK(error_of(R"({"eepa_rules": {"wall_adhesion": "no"}})").find("t.json.eepa_rules.wall_adhesion") == 0);
+}

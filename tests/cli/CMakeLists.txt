@@ -31,6 +31,12 @@ add_test(NAME cli:contact-curve-overlap-range
                  -DOVERLAPS=${CLI_DIR}/contact_curve_huge_overlap.csv
                  "-DEXPECT_ERROR=contact_curve_huge_overlap.csv:3: overlap 1e308 m is outside the allowed range,(|overlap| <= radius_1 + radius_2)"
                  -P ${CLI_DIR}/check_contact_curve.cmake)
+# LIGGGHTS-PUBLIC's pull-off rule for capped light-load contacts (eepa_rules) against an
+# independent port of its formula (scripts/peer/liggghts_eepa.py).
+add_test(NAME cli:contact-curve-liggghts-rule
+         COMMAND python3 ${CLI_DIR}/check_eepa_peer.py $<TARGET_FILE:calidem> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/eepa_peer)
+set_tests_properties(cli:contact-curve-liggghts-rule PROPERTIES LABELS cli)
 set_tests_properties(cli:contact-curve cli:contact-curve-unknown-key cli:contact-curve-missing-radius
                      cli:contact-curve-bad-line cli:contact-curve-argument-count cli:contact-curve-overlap-range
                      PROPERTIES LABELS cli)

@@ -518,3 +518,96 @@ TEST_CASE("eepa: branch names") {
   CHECK(to_string(EepaBranch::adhesive) == "adhesive");
   CHECK(to_string(EepaBranch::separated) == "separated");
 }
+
+TEST_CASE("eepa rules: a capped light-load well ends at dp/2 with half_plastic_overlap, 17 % deeper") {
+  // n = x = 1.5, capped drop D = 0.5 k2 P with P = dp^n. Seed's rule: the adhesive branch meets
+  // the unloading one at fmin, dmin^n = P/2. LIGGGHTS's: it reaches fmin at dp/2, so
+  // kadh = D / (dp/2)^1.5 = sqrt(2) k2, and it crosses the unloading branch k2 (u - P) at
+  // u = P / (1 + sqrt(2)) (u = d^1.5), below fmin: f = f0 - sqrt(2) k2 P / (1 + sqrt(2)).
+  EepaParams p = base();
+  p.surface_energy = 50; // a large surface energy: the cap binds
+  const double dmax = 1e-6;
+  const Hand H = hand(p, dmax, 1e-3, 2e-3);
+  REQUIRE(H.drop_uncapped > 0.5 * p.k2 * H.dpn);
+  const double k2P = p.k2 * H.dpn;
+
+  const EepaNormal seed(p);
+  EepaHistory hs = loaded_to(seed, dmax);
+  CHECK(rel_err(hs.kadh, 0.5 * k2P / (0.5 * H.dpn)) < 1e-12); // kadh = D / dmin^1.5 = k2
+  auto r = seed.evaluate(spheres(std::pow(0.5 * H.dpn, 1 / 1.5)), hs);
+  CHECK(rel_err(r.normal.force, p.f0 - 0.5 * k2P) < 1e-10);
+
+  p.rules.capped_minimum = EepaRules::CappedMinimum::half_plastic_overlap;
+  const EepaNormal peer(p);
+  EepaHistory h = loaded_to(peer, dmax);
+  CHECK(rel_err(h.kadh, 0.5 * k2P / std::pow(0.5 * H.dp, 1.5)) < 1e-12);
+  CHECK(rel_err(h.kadh, std::sqrt(2.0) * p.k2) < 1e-12);
+  CHECK(rel_err(peer.pull_off_force(h, spheres(dmax)), p.f0 - 0.5 * k2P) < 1e-12); // same fmin
+  r = peer.evaluate(spheres(0.5 * H.dp), h);
+  CHECK(r.branch == EepaBranch::adhesive);
+  CHECK(rel_err(r.normal.force, p.f0 - 0.5 * k2P) < 1e-10);
+  // The deepest point of the path, where the branches cross.
+  const double u_star = H.dpn / (1 + std::sqrt(2.0));
+  const double well = p.f0 - std::sqrt(2.0) * k2P / (1 + std::sqrt(2.0));
+  r = peer.evaluate(spheres(std::pow(u_star, 1 / 1.5)), h);
+  CHECK(rel_err(r.normal.force, well) < 1e-9);
+  CHECK((well - p.f0) / (-0.5 * k2P) == doctest::Approx(1.1716).epsilon(1e-4));
+  for (const double f : {0.9, 0.99, 1.01, 1.1}) { // the force is higher either side of it
+    CAPTURE(f);
+    CHECK(peer.evaluate(spheres(std::pow(f * u_star, 1 / 1.5)), h).normal.force > well);
+  }
+  // Uncapped contacts (a heavy load) are the same under both rules.
+  const double heavy = 2e-4;
+  const Hand Hh = hand(p, heavy, 1e-3, 2e-3);
+  REQUIRE(Hh.drop_uncapped < 0.5 * p.k2 * Hh.dpn);
+  CHECK(loaded_to(peer, heavy).kadh == loaded_to(seed, heavy).kadh);
+}
+
+TEST_CASE("eepa rules: wall_adhesion false removes the pull-off against walls only") {
+  EepaParams p = base();
+  p.rules.wall_adhesion = false;
+  const EepaNormal m(p);
+  const double dmax = 1e-5;
+  const auto wall = [](double d) { return ContactGeometry{d, 1e-3, wall_radius, 1e-3, 1e-6}; };
+  EepaHistory h;
+  for (const double d : {0.5 * dmax, dmax}) h = m.evaluate(wall(d), h).history;
+  CHECK(h.kadh == 0);
+  CHECK(m.pull_off_force(h, wall(dmax)) == p.f0);
+  const auto r = m.evaluate(wall(0.5 * m.plastic_overlap(h)), h);
+  CHECK(r.branch == EepaBranch::adhesive);
+  CHECK(r.normal.force == p.f0); // f0 is a constant of the law and stays
+  // Against a sphere the same law adheres as the seed's.
+  const EepaNormal seed(base());
+  CHECK(loaded_to(m, dmax).kadh == loaded_to(seed, dmax).kadh);
+  CHECK(loaded_to(m, dmax).kadh > 0);
+  // And the seed's law adheres to walls.
+  EepaHistory hw;
+  for (const double d : {0.5 * dmax, dmax}) hw = seed.evaluate(wall(d), hw).history;
+  CHECK(hw.kadh > 0);
+}
+
+TEST_CASE("eepa rules: parsed by name, and bad ones name their field") {
+  const EepaParams p =
+      parse_eepa_params({{"k1", 1e5},
+                         {"k2", 2e5},
+                         {"rules", {{"capped_minimum", "half_plastic_overlap"}, {"wall_adhesion", false}}}},
+                        "contact");
+  CHECK(p.rules.capped_minimum == EepaRules::CappedMinimum::half_plastic_overlap);
+  CHECK_FALSE(p.rules.wall_adhesion);
+  CHECK(parse_eepa_params({{"k1", 1e5}, {"k2", 2e5}}, "c").rules.is_default());
+  CHECK(parse_eepa_rules(to_json(p.rules), "r") == p.rules);
+  auto error_of = [](const nlohmann::json& j) -> std::string {
+    try {
+      (void)parse_eepa_rules(j, "spec.eepa_rules");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  CHECK(error_of({{"capped_minimum", "dp/2"}}).find("spec.eepa_rules.capped_minimum") != std::string::npos);
+  CHECK(error_of({{"capped_minimum", "dp/2"}}).find("half_plastic_overlap") != std::string::npos);
+  CHECK(error_of({{"wall_adhesion", 0}}).find("spec.eepa_rules.wall_adhesion: must be true or false") !=
+        std::string::npos);
+  CHECK(error_of({{"reload", "x"}}).find("spec.eepa_rules.reload: unknown key") != std::string::npos);
+  CHECK(error_of(nlohmann::json::array()).find("must be a JSON object") != std::string::npos);
+}

@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""calidem's EEPA with LIGGGHTS-PUBLIC's pull-off rule (eepa_rules.capped_minimum =
+half_plastic_overlap) against scripts/peer/liggghts_eepa.py, an independent port of LIGGGHTS's
+normal_model_edinburgh.h, on one sphere-sphere contact: a light load (the cap binds), partial
+unloading and reloading past the maximum, unloading through the adhesive well to separation,
+then a heavy load (uncapped) and its pull-off. Paths never reload from the adhesive branch, the
+third rule in which the two codes differ (issue 28). With the seed's rule the same path must
+differ in the capped well, so the check can tell the rules apart.
+usage: check_eepa_peer.py CALIDEM SOURCE_DIR WORK_DIR"""
+import csv, importlib.util, json, os, subprocess, sys
+
+calidem, source, work = sys.argv[1:4]
+spec = importlib.util.spec_from_file_location("peer", os.path.join(source, "scripts/peer/liggghts_eepa.py"))
+peer = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(peer)
+
+p = {"k1": 1e5, "k2": 4e6, "f0": 0.0, "n": 1.5, "x": 1.5, "surface_energy": 8.0,
+     "radius_1": 0.85e-3, "radius_2": 0.85e-3}
+def ramp(a, b, steps):
+    return [a + (b - a) * i / steps for i in range(1, steps + 1)]
+light, heavy = 2e-7, 2e-5
+path = [0.0] + ramp(0, light, 20) + ramp(light, 0.8 * light, 5) + ramp(0.8 * light, 1.5 * light, 10)
+path += ramp(1.5 * light, -0.1 * light, 200) + ramp(0, heavy, 40) + ramp(heavy, -0.01 * heavy, 400)
+os.makedirs(work, exist_ok=True)
+with open(os.path.join(work, "overlaps.csv"), "w") as f:
+    f.write("overlap\n" + "".join("%.17g\n" % d for d in path))
+
+def calidem_curve(rules):
+    params = dict(p)
+    if rules:
+        params["rules"] = rules
+    with open(os.path.join(work, "params.json"), "w") as f:
+        json.dump(params, f)
+    out = subprocess.run([calidem, "contact-curve", os.path.join(work, "params.json"),
+                          os.path.join(work, "overlaps.csv")], capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit("calidem contact-curve failed: " + out.stderr)
+    return list(csv.DictReader(out.stdout.splitlines()))
+
+ref = peer.curve(path, p["k1"], p["k2"], p["f0"], p["n"], p["x"], p["surface_energy"], p["radius_1"], p["radius_2"])
+scale = max(abs(r[1]) for r in ref)
+light_scale = max(abs(r[1]) for r, d in zip(ref, path) if abs(d) <= 1.5 * light and r[1] < 0)
+
+rows = calidem_curve({"capped_minimum": "half_plastic_overlap"})
+assert len(rows) == len(ref), (len(rows), len(ref))
+worst = max(abs(float(r["force"]) - q[1]) for r, q in zip(rows, ref))
+# At a new maximum overlap the loading and unloading branches give the same force; LIGGGHTS
+# tests k2 (d^n - dp^n) >= k1 d^n, which roundoff can fail there: its label is then "unloading".
+running_max, at_max = 0.0, []
+for d in path:
+    running_max = 0.0 if d <= 0 else max(running_max, d)
+    at_max.append(d > 0 and d == running_max)
+branches = sum(r["branch"] != q[3] and not (m and {r["branch"], q[3]} == {"loading", "unloading"})
+               for r, q, m in zip(rows, ref, at_max))
+print("half_plastic_overlap vs LIGGGHTS port: largest |force difference| %.3g N (max |force| %.3g N), "
+      "%d branch labels differ" % (worst, scale, branches))
+ok = worst <= 1e-9 * scale and branches == 0
+
+seed_rows = calidem_curve(None)
+seed_worst = max(abs(float(r["force"]) - q[1]) for r, q in zip(seed_rows, ref))
+print("seed's rule vs LIGGGHTS port: largest |force difference| %.3g N (deepest light-load pull %.3g N)"
+      % (seed_worst, light_scale))
+ok = ok and seed_worst > 0.05 * light_scale
+print("PASS" if ok else "FAIL")
+sys.exit(0 if ok else 1)
