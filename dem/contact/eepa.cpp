@@ -43,6 +43,10 @@ constexpr std::array<std::pair<EepaRules::CappedMinimum, std::string_view>, 2> c
     {EepaRules::CappedMinimum::on_unloading_branch, "on_unloading_branch"},
     {EepaRules::CappedMinimum::half_plastic_overlap, "half_plastic_overlap"},
 }};
+constexpr std::array<std::pair<EepaRules::Reload, std::string_view>, 2> reload_names{{
+    {EepaRules::Reload::from_max_overlap, "from_max_overlap"},
+    {EepaRules::Reload::from_adhesive_branch, "from_adhesive_branch"},
+}};
 } // namespace
 
 EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path) {
@@ -62,11 +66,23 @@ EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path) {
         throw InputError(where, "must be \"on_unloading_branch\" (dmin^n = dp^n / 2, the seed's) or "
                                 "\"half_plastic_overlap\" (dmin = dp / 2, LIGGGHTS's), got " +
                                     it->dump());
+    } else if (it.key() == "reload") {
+      const std::string v = it->is_string() ? it->get<std::string>() : "";
+      bool found = false;
+      for (const auto& [rule, name] : reload_names)
+        if (v == name) {
+          r.reload = rule;
+          found = true;
+        }
+      if (!found)
+        throw InputError(where, "must be \"from_max_overlap\" (the seed's) or \"from_adhesive_branch\" "
+                                "(LIGGGHTS's), got " +
+                                    it->dump());
     } else if (it.key() == "wall_adhesion") {
       if (!it->is_boolean()) throw InputError(where, "must be true or false, got " + it->dump());
       r.wall_adhesion = it->get<bool>();
     } else {
-      throw InputError(where, "unknown key (allowed: capped_minimum, wall_adhesion)");
+      throw InputError(where, "unknown key (allowed: capped_minimum, reload, wall_adhesion)");
     }
   }
   return r;
@@ -76,7 +92,12 @@ nlohmann::json to_json(const EepaRules& r) {
   std::string_view name;
   for (const auto& [rule, n] : capped_minimum_names)
     if (rule == r.capped_minimum) name = n;
-  return {{"capped_minimum", std::string(name)}, {"wall_adhesion", r.wall_adhesion}};
+  std::string_view reload;
+  for (const auto& [rule, n] : reload_names)
+    if (rule == r.reload) reload = n;
+  return {{"capped_minimum", std::string(name)},
+          {"reload", std::string(reload)},
+          {"wall_adhesion", r.wall_adhesion}};
 }
 
 std::string_view to_string(EepaBranch b) {
@@ -104,6 +125,6 @@ EepaNormal::EepaNormal(const EepaParams& p)
     : p_(validated(p)), lambda_p_(1 - p.k1 / p.k2), lambda_p_root_n_(std::pow(lambda_p_, 1 / p.n)),
       x_over_n_(p.x / p.n), n_minus_1_(p.n - 1), n_k1_(p.n * p.k1), n_k2_(p.n * p.k2),
       pull_off_per_radius_(1.5 * pi * p.surface_energy), n_is_1_5_(p.n == 1.5), x_is_1_5_(p.x == 1.5),
-      x_is_n_(p.x == p.n) {}
+      x_is_n_(p.x == p.n), reload_from_adhesive_(p.rules.reload == EepaRules::Reload::from_adhesive_branch) {}
 
 } // namespace dem

@@ -34,13 +34,20 @@ struct EepaRules {
   CappedMinimum capped_minimum = CappedMinimum::on_unloading_branch;
   /// Adhesion of a sphere against a wall (platen, mould). LIGGGHTS's model has none.
   bool wall_adhesion = true;
+  /// A contact whose overlap grows again after a step on the adhesive branch. from_max_overlap:
+  /// it climbs the adhesive branch back to dmin, then the unloading line of dp (the seed's).
+  /// from_adhesive_branch (LIGGGHTS): the plastic overlap moves so that the reloading line on
+  /// k2 starts at the adhesive branch's last point, and the adhesive branch follows the new dp.
+  enum class Reload : std::uint8_t { from_max_overlap, from_adhesive_branch };
+  Reload reload = Reload::from_max_overlap;
 
   bool is_default() const { return *this == EepaRules{}; }
   bool operator==(const EepaRules&) const = default;
 };
 
 /// The rules as a JSON object ({"capped_minimum": "on_unloading_branch" | "half_plastic_overlap",
-/// "wall_adhesion": true | false}); every key optional. Unknown keys and values are errors
+/// "reload": "from_max_overlap" | "from_adhesive_branch", "wall_adhesion": true | false}); every
+/// key optional. Unknown keys and values are errors
 /// naming `path`.
 EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path);
 nlohmann::json to_json(const EepaRules& r);
@@ -132,8 +139,19 @@ public:
     // At d == dmax, (a) holds with equality only up to roundoff, hence the test on the overlap.
     if (d >= next.max_overlap || unloading >= virgin)
       return {{p_.f0 + virgin, attractive, n_k1_ * d_pow_n_1}, next, EepaBranch::loading};
-    if (unloading > adhesive)
-      return {{p_.f0 + unloading, attractive, n_k2_ * d_pow_n_1}, next, EepaBranch::unloading};
+    if (unloading > adhesive) {
+      // After a reload from the adhesive branch dp has moved: the adhesive branch follows it.
+      const EepaHistory kept = reload_from_adhesive_ ? with_adhesive_branch(next, g) : next;
+      return {{p_.f0 + unloading, attractive, n_k2_ * d_pow_n_1}, kept, EepaBranch::unloading};
+    }
+    if (reload_from_adhesive_ && lambda_p_ > 0) {
+      // Should the overlap grow next step, the reloading line starts here: k2 (d^n - dp^n) =
+      // -kadh d^x. dmax moves with dp (dp^n = lambda_p dmax^n); kadh stays until the reload.
+      EepaHistory at_reload = next;
+      at_reload.plastic_overlap_pow_n = d_pow_n - adhesive / p_.k2;
+      at_reload.max_overlap = std::pow(at_reload.plastic_overlap_pow_n / lambda_p_, 1 / p_.n);
+      return {{p_.f0 + adhesive, attractive, n_k2_ * d_pow_n_1}, at_reload, EepaBranch::adhesive};
+    }
     return {{p_.f0 + adhesive, attractive, n_k2_ * d_pow_n_1}, next, EepaBranch::adhesive};
   }
 
@@ -170,7 +188,12 @@ private:
 
   /// The history after the overlap has reached a new maximum dmax (with dmax^n already known).
   EepaHistory grown_history(double dmax, double dmax_pow_n, const ContactGeometry& g) const {
-    EepaHistory h{dmax, lambda_p_ * dmax_pow_n, 0};
+    return with_adhesive_branch({dmax, lambda_p_ * dmax_pow_n, 0}, g);
+  }
+
+  /// h with kadh set from its dmax and dp^n.
+  EepaHistory with_adhesive_branch(EepaHistory h, const ContactGeometry& g) const {
+    h.kadh = 0;
     const Drop drop = adhesive_drop(h, g);
     if (drop.value > 0) { // then dp > 0
       if (drop.capped && p_.rules.capped_minimum == EepaRules::CappedMinimum::half_plastic_overlap) {
@@ -194,6 +217,7 @@ private:
   bool n_is_1_5_;
   bool x_is_1_5_;
   bool x_is_n_;
+  bool reload_from_adhesive_;
 };
 
 } // namespace dem

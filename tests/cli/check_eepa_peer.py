@@ -1,11 +1,11 @@
 #!/usr/bin/python3
-"""calidem's EEPA with LIGGGHTS-PUBLIC's pull-off rule (eepa_rules.capped_minimum =
-half_plastic_overlap) against scripts/peer/liggghts_eepa.py, an independent port of LIGGGHTS's
-normal_model_edinburgh.h, on one sphere-sphere contact: a light load (the cap binds), partial
-unloading and reloading past the maximum, unloading through the adhesive well to separation,
-then a heavy load (uncapped) and its pull-off. Paths never reload from the adhesive branch, the
-third rule in which the two codes differ (issue 28). With the seed's rule the same path must
-differ in the capped well, so the check can tell the rules apart.
+"""calidem's EEPA with LIGGGHTS-PUBLIC's rules (eepa_rules capped_minimum = half_plastic_overlap,
+reload = from_adhesive_branch) against scripts/peer/liggghts_eepa.py, an independent port of
+LIGGGHTS's normal_model_edinburgh.h, on one sphere-sphere contact: a light load (the cap binds),
+partial unloading and reloading past the maximum, unloading into the adhesive well, reloading
+from it twice, separation; then a heavy load (uncapped), unloading into its adhesive branch,
+a reload from it past the old maximum, and pull-off. Each rule alone, and the seed's rules,
+must differ from LIGGGHTS on the same path, so the check tells the rules apart.
 usage: check_eepa_peer.py CALIDEM SOURCE_DIR WORK_DIR"""
 import csv, importlib.util, json, os, subprocess, sys
 
@@ -20,7 +20,12 @@ def ramp(a, b, steps):
     return [a + (b - a) * i / steps for i in range(1, steps + 1)]
 light, heavy = 2e-7, 2e-5
 path = [0.0] + ramp(0, light, 20) + ramp(light, 0.8 * light, 5) + ramp(0.8 * light, 1.5 * light, 10)
-path += ramp(1.5 * light, -0.1 * light, 200) + ramp(0, heavy, 40) + ramp(heavy, -0.01 * heavy, 400)
+path += ramp(1.5 * light, 0.8 * light, 40) + ramp(0.8 * light, 0.2 * light, 60)  # into the well
+path += ramp(0.2 * light, 0.5 * light, 20) + ramp(0.5 * light, 0.3 * light, 20)   # reload, unload
+path += ramp(0.3 * light, 1.6 * light, 60) + ramp(1.6 * light, -0.1 * light, 200)
+path += ramp(0, heavy, 40) + ramp(heavy, 0.75 * heavy, 200) + ramp(0.75 * heavy, 0.9 * heavy, 50)
+path += ramp(0.9 * heavy, 0.76 * heavy, 50) + ramp(0.76 * heavy, 1.2 * heavy, 100)
+path += ramp(1.2 * heavy, -0.01 * heavy, 400)
 os.makedirs(work, exist_ok=True)
 with open(os.path.join(work, "overlaps.csv"), "w") as f:
     f.write("overlap\n" + "".join("%.17g\n" % d for d in path))
@@ -41,25 +46,29 @@ ref = peer.curve(path, p["k1"], p["k2"], p["f0"], p["n"], p["x"], p["surface_ene
 scale = max(abs(r[1]) for r in ref)
 light_scale = max(abs(r[1]) for r, d in zip(ref, path) if abs(d) <= 1.5 * light and r[1] < 0)
 
-rows = calidem_curve({"capped_minimum": "half_plastic_overlap"})
+liggghts = {"capped_minimum": "half_plastic_overlap", "reload": "from_adhesive_branch"}
+rows = calidem_curve(liggghts)
 assert len(rows) == len(ref), (len(rows), len(ref))
 worst = max(abs(float(r["force"]) - q[1]) for r, q in zip(rows, ref))
-# At a new maximum overlap the loading and unloading branches give the same force; LIGGGHTS
-# tests k2 (d^n - dp^n) >= k1 d^n, which roundoff can fail there: its label is then "unloading".
-running_max, at_max = 0.0, []
-for d in path:
-    running_max = 0.0 if d <= 0 else max(running_max, d)
-    at_max.append(d > 0 and d == running_max)
-branches = sum(r["branch"] != q[3] and not (m and {r["branch"], q[3]} == {"loading", "unloading"})
-               for r, q, m in zip(rows, ref, at_max))
-print("half_plastic_overlap vs LIGGGHTS port: largest |force difference| %.3g N (max |force| %.3g N), "
+# On the virgin line the loading and unloading branches give the same force; LIGGGHTS tests
+# k2 (d^n - dp^n) >= k1 d^n, which roundoff can fail there: its label is then "unloading".
+def on_virgin_line(d, force):
+    return d > 0 and abs(force - p["f0"] - p["k1"] * d ** p["n"]) <= 1e-12 * abs(force)
+branches = sum(r["branch"] != q[3] and not ({r["branch"], q[3]} == {"loading", "unloading"}
+                                             and on_virgin_line(d, q[1]))
+               for r, q, d in zip(rows, ref, path))
+reloads = sum(1 for i in range(1, len(ref)) if ref[i - 1][3] == "adhesive" and path[i] > path[i - 1])
+print("path: %d overlaps, %d reloads from the adhesive branch" % (len(path), reloads))
+ok = reloads >= 3
+print("LIGGGHTS's rules vs LIGGGHTS port: largest |force difference| %.3g N (max |force| %.3g N), "
       "%d branch labels differ" % (worst, scale, branches))
-ok = worst <= 1e-9 * scale and branches == 0
+ok = ok and worst <= 1e-9 * scale and branches == 0
 
-seed_rows = calidem_curve(None)
-seed_worst = max(abs(float(r["force"]) - q[1]) for r, q in zip(seed_rows, ref))
-print("seed's rule vs LIGGGHTS port: largest |force difference| %.3g N (deepest light-load pull %.3g N)"
-      % (seed_worst, light_scale))
-ok = ok and seed_worst > 0.05 * light_scale
+for name, rules in [("seed's rules", None), ("capped_minimum alone", {"capped_minimum": "half_plastic_overlap"}),
+                    ("reload alone", {"reload": "from_adhesive_branch"})]:
+    other = max(abs(float(r["force"]) - q[1]) for r, q in zip(calidem_curve(rules), ref))
+    print("%s vs LIGGGHTS port: largest |force difference| %.3g N (deepest light-load pull %.3g N)"
+          % (name, other, light_scale))
+    ok = ok and other > 0.05 * light_scale
 print("PASS" if ok else "FAIL")
 sys.exit(0 if ok else 1)

@@ -608,6 +608,48 @@ TEST_CASE("eepa rules: parsed by name, and bad ones name their field") {
   CHECK(error_of({{"capped_minimum", "dp/2"}}).find("half_plastic_overlap") != std::string::npos);
   CHECK(error_of({{"wall_adhesion", 0}}).find("spec.eepa_rules.wall_adhesion: must be true or false") !=
         std::string::npos);
-  CHECK(error_of({{"reload", "x"}}).find("spec.eepa_rules.reload: unknown key") != std::string::npos);
+  CHECK(error_of({{"reload", "x"}}).find("spec.eepa_rules.reload: must be") != std::string::npos);
+  CHECK(error_of({{"reloads", "x"}}).find("spec.eepa_rules.reloads: unknown key") != std::string::npos);
   CHECK(error_of(nlohmann::json::array()).find("must be a JSON object") != std::string::npos);
+}
+
+TEST_CASE("eepa rules: reload from_adhesive_branch starts the k2 line at the adhesive branch's last point") {
+  EepaParams p = base();
+  const double dmax = 1e-5;
+  const Hand H = hand(p, dmax, 1e-3, 2e-3);
+  const double da = 0.5 * H.dmin, db = 0.55 * H.dmin; // on the adhesive branch, then a little up
+  const double dan = std::pow(da, 1.5), dbn = std::pow(db, 1.5);
+
+  const EepaNormal seed(p);
+  EepaHistory hs = loaded_to(seed, dmax);
+  REQUIRE(seed.evaluate(spheres(da), hs).branch == EepaBranch::adhesive);
+  hs = seed.evaluate(spheres(da), hs).history;
+  auto r = seed.evaluate(spheres(db), hs); // the seed's: back up the adhesive branch
+  CHECK(r.branch == EepaBranch::adhesive);
+  CHECK(rel_err(r.normal.force, p.f0 - H.kadh * dbn) < 1e-12);
+
+  p.rules.reload = EepaRules::Reload::from_adhesive_branch;
+  const EepaNormal peer(p);
+  EepaHistory h = loaded_to(peer, dmax);
+  r = peer.evaluate(spheres(da), h);
+  CHECK(r.branch == EepaBranch::adhesive);
+  CHECK(rel_err(r.normal.force, p.f0 - H.kadh * dan) < 1e-12); // unloading is the seed's
+  h = r.history;
+  r = peer.evaluate(spheres(db), h);
+  const double dp_new_n = dan + H.kadh / p.k2 * dan; // k2 (da^n - dp^n) = -kadh da^x, x = n
+  CHECK(r.branch == EepaBranch::unloading);
+  CHECK(rel_err(r.normal.force, p.f0 + p.k2 * (dbn - dp_new_n)) < 1e-10);
+  CHECK(r.normal.force > p.f0 - H.kadh * dbn); // stiffer than climbing the adhesive branch
+  // The adhesive branch now follows the new plastic overlap (hand: its contact radius and dmin).
+  const double dp_new = std::pow(dp_new_n, 1 / 1.5);
+  const double dd = 1e-3 + 2e-3 - dp_new;
+  const double a = std::sqrt(4 * dd * dd * 1e-6 - std::pow(dd * dd - 4e-6 + 1e-6, 2)) / (2 * dd);
+  const double drop = std::min(1.5 * pi * p.surface_energy * a, 0.5 * p.k2 * dp_new_n);
+  CHECK(rel_err(r.history.kadh, drop / (dp_new_n - drop / p.k2)) < 1e-9);
+  CHECK(rel_err(r.history.max_overlap, std::pow(dp_new_n / H.lambda, 1 / 1.5)) < 1e-12);
+  // Virgin loading resumes where the new k2 line meets it, below the old dmax.
+  const double d_meet = std::pow(dp_new_n / H.lambda, 1 / 1.5);
+  REQUIRE(d_meet < dmax);
+  h = r.history;
+  CHECK(peer.evaluate(spheres(1.01 * d_meet), h).branch == EepaBranch::loading);
 }
