@@ -1,9 +1,9 @@
 # The calibration wing in layers, each a library that links only the layers below it:
 #   calidem_data    lab data files (data/)                        -> dem
 #   calidem_lab     the virtual EPT and K0 tests (lab/)           -> dem
-#   calidem_report  lab-test study reports (report/)              -> lab, data
+#   calidem_report  study and calibration reports (report/)       -> lab, data
 #   calidem_search  GP surrogate and MCMC (search/)               -> dem
-#   calidem_calib   studies, misfit, searches, history (calib/)   -> lab, data, search
+#   calidem_calib   studies, misfit, searches, history (calib/)   -> lab, data, search, report
 #   calidem_bench   the kernel benchmark's harness (bench/)        -> lab
 #   calidem         the command line (cli/): parses and prints     -> all
 # A static library leaves its undefined symbols to the final link, so each layer is also linked
@@ -28,7 +28,7 @@ add_library(calidem_lab
 )
 target_link_libraries(calidem_lab PUBLIC calidem_dem PRIVATE calidem_warnings)
 
-add_library(calidem_report report/case_files.cpp report/study_report.cpp)
+add_library(calidem_report report/calibration_report.cpp report/case_files.cpp report/study_report.cpp)
 target_link_libraries(calidem_report PUBLIC calidem_lab calidem_data PRIVATE calidem_warnings)
 
 # The numerical core of the surrogate Bayesian search (issue 30): a Gaussian process on Eigen
@@ -57,8 +57,8 @@ add_library(calidem_calib
   calib/status.cpp
   calib/study.cpp
 )
-target_link_libraries(calidem_calib PUBLIC calidem_lab calidem_data calidem_search PRIVATE NLopt::nlopt
-                                                                                        calidem_warnings)
+target_link_libraries(calidem_calib PUBLIC calidem_lab calidem_data calidem_search calidem_report
+                                    PRIVATE NLopt::nlopt calidem_warnings)
 
 # The kernel benchmark's harness (calidem bench, and other drivers or profilers).
 add_library(calidem_bench bench/workload.cpp)
@@ -75,7 +75,7 @@ endforeach()
 target_link_libraries(calidem_layer_report PRIVATE calidem_lab calidem_data)
 target_link_libraries(calidem_layer_search PRIVATE NLopt::nlopt)
 target_link_libraries(calidem_layer_bench PRIVATE calidem_lab)
-target_link_libraries(calidem_layer_calib PRIVATE calidem_lab calidem_data calidem_search NLopt::nlopt)
+target_link_libraries(calidem_layer_calib PRIVATE calidem_lab calidem_data calidem_search calidem_report NLopt::nlopt)
 
 # The command line: CLI11 (header-only) parses it; each cli/*.cpp registers one subcommand.
 find_package(CLI11 CONFIG REQUIRED)

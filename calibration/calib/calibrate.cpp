@@ -27,8 +27,6 @@
 
 namespace calidem::calib {
 
-using nlohmann::json;
-
 namespace {
 
 /// Where a coordinate's search starts (SI): its moisture content's own start, else the
@@ -284,98 +282,76 @@ private:
   long computed_ = 0, replayed_ = 0;
 };
 
-json problem_report(const Study& s, const Problem& p, const Runner& run, const std::vector<json>& stages,
-                    json& moisture_out, ProblemOutcome& outcome, std::vector<FittedMoisture>& fitted_out) {
+/// The report of problem p, its outcome, and the report and fitted point of each of its
+/// moisture contents.
+report::ProblemReport problem_report(const Study& s, const Problem& p, const Runner& run,
+                                     std::vector<report::StageReport> stages,
+                                     std::vector<report::MoistureReport>& moisture_out,
+                                     ProblemOutcome& outcome, std::vector<FittedMoisture>& fitted_out) {
   const auto& all = run.all();
   const auto b = run.best();
-  long failed = 0;
-  json failures = json::array();
+  report::ProblemReport pr;
+  pr.name = p.name;
+  for (const std::size_t m : p.mcs) pr.moisture_mc_percent.push_back(s.moisture[m].mc_percent);
+  pr.dimension = p.coordinates.size();
+  pr.stages = std::move(stages);
+  pr.evaluations = all.size();
+  pr.computed_this_run = run.computed();
+  pr.replayed_from_history = run.replayed();
   for (std::size_t i = 0; i < all.size(); ++i)
     if (!all[i].ok) {
-      ++failed;
-      if (failures.size() < 20) failures.push_back({{"evaluation", i}, {"error", all[i].error}});
+      ++pr.failed;
+      if (pr.failures.size() < 20) pr.failures.push_back({i, all[i].error});
     }
-  double wall = 0;
-  for (const auto& r : all) wall += r.wall_s;
-  outcome = {p.name, b.has_value(), 0, {}, static_cast<long>(all.size()), wall};
-  json pr = {{"name", p.name},
-             {"moisture_mc_percent", json::array()},
-             {"dimension", p.coordinates.size()},
-             {"stages", stages},
-             {"evaluations",
-              {{"total", all.size()},
-               {"computed_this_run", run.computed()},
-               {"replayed_from_history", run.replayed()},
-               {"failed", failed}}},
-             {"failures", failures},
-             {"evaluation_wall_s", wall}};
-  for (const std::size_t m : p.mcs) pr["moisture_mc_percent"].push_back(s.moisture[m].mc_percent);
-  if (!b) {
-    pr["fitted"] = false;
-    pr["note"] = "no evaluation succeeded";
-    return pr;
-  }
+  for (const auto& r : all) pr.evaluation_wall_s += r.wall_s;
+  outcome = {p.name, b.has_value(), 0, {}, static_cast<long>(all.size()), pr.evaluation_wall_s};
+  if (!b) return pr;
   const EvaluationRecord& best = all[*b];
   outcome.misfit = best.misfit;
   outcome.terms = best.terms;
-  pr["fitted"] = true;
-  pr["best_evaluation"] = *b;
-  pr["misfit"] = best.misfit;
-  pr["misfit_terms"] = best.terms.to_json();
-  json xs = json::array();
+  report::BestEvaluation& be = pr.best.emplace();
+  be.index = *b;
+  be.misfit = best.misfit;
+  be.terms = best.terms;
   for (std::size_t i = 0; i < p.coordinates.size(); ++i) {
     const auto& c = p.coordinates[i];
     const FreeParameter& f = s.free[c.parameter];
-    json e = {{"parameter", f.name},
-              {"unit", f.parameter->unit},
-              {"value", from_unit(f, best.x[i])},
-              {"unit_box", best.x[i]},
-              {"at_bound", best.x[i] < 1e-6 || best.x[i] > 1 - 1e-6}};
-    if (c.mc)
-      e["mc_percent"] = s.moisture[*c.mc].mc_percent;
-    else
-      e["scope"] = "shared";
-    xs.push_back(e);
+    be.free_parameters.push_back({f.name, f.parameter->unit, from_unit(f, best.x[i]), best.x[i],
+                                  best.x[i] < 1e-6 || best.x[i] > 1 - 1e-6,
+                                  c.mc ? std::optional<double>(s.moisture[*c.mc].mc_percent) : std::nullopt});
   }
-  pr["free_parameters"] = xs;
   for (std::size_t k = 0; k < p.mcs.size(); ++k) {
     const MoistureTarget& t = s.moisture[p.mcs[k]];
     const MoistureRecord& mr = best.moisture[k];
     const MoistureMisfit mm = compute_misfit(s, t, mr.outputs);
     fitted_out.push_back({t.mc_percent, mr.parameters, mm.terms, mm.flow_function_r2});
-    json points = json::array();
-    for (const auto& pt : mm.points) points.push_back(pt.to_json());
-    json e = {{"mc_percent", t.mc_percent},
-              {"problem", p.name},
-              {"parameters", parameters_json(mr.parameters)},
-              {"misfit", mm.terms.total()},
-              {"misfit_terms", mm.terms.to_json()},
-              {"flow_function_r2", mm.flow_function_r2},
-              {"residuals", points}};
-    if (t.bulk_density_mc) e["bulk_density_from_mc_percent"] = *t.bulk_density_mc;
-    if (t.k0_mc) e["k0_from_mc_percent"] = *t.k0_mc;
+    report::MoistureReport e;
+    e.mc_percent = t.mc_percent;
+    e.problem = p.name;
+    e.parameters = report_values(mr.parameters);
+    e.terms = mm.terms;
+    e.flow_function_r2 = mm.flow_function_r2;
+    e.residuals = mm.points;
+    e.bulk_density_from_mc_percent = t.bulk_density_mc;
+    e.k0_from_mc_percent = t.k0_mc;
     // Replicates: the fitted point with other seeds, as an estimate of the packing noise.
-    std::vector<double> rep_misfit{best.misfit};
+    report::Replicates& rep = e.replicates;
+    rep.misfit_of_problem = {best.misfit};
+    rep.seeds = {best.seed};
     std::vector<std::vector<double>> rep_su(t.sigma_1.size(), std::vector<double>{});
-    std::vector<std::uint64_t> seeds{best.seed};
     for (std::size_t l = 0; l < t.sigma_1.size(); ++l) rep_su[l].push_back(mr.outputs.sigma_u[l]);
     for (const auto& r : all) {
       if (r.stage != Stage::replicate) continue;
-      seeds.push_back(r.seed);
-      rep_misfit.push_back(r.misfit);
+      rep.seeds.push_back(r.seed);
+      rep.misfit_of_problem.push_back(r.misfit);
       if (!r.ok) continue;
       for (std::size_t l = 0; l < t.sigma_1.size(); ++l)
         rep_su[l].push_back(r.moisture[k].outputs.sigma_u[l]);
     }
-    json sd_su = json::array();
-    for (const auto& v : rep_su) sd_su.push_back(data::sample_sd(v) / 1e3);
-    e["replicates"] = {{"seeds", seeds},
-                       {"misfit_of_problem", rep_misfit},
-                       {"misfit_mean", data::mean(rep_misfit)},
-                       {"misfit_sd", data::sample_sd(rep_misfit)},
-                       {"sigma_u_sd_kPa", sd_su},
-                       {"note", "the first is the fitted evaluation (seed of the study)"}};
-    moisture_out.push_back(e);
+    rep.misfit_mean = data::mean(rep.misfit_of_problem);
+    rep.misfit_sd = data::sample_sd(rep.misfit_of_problem);
+    for (const auto& v : rep_su) rep.sigma_u_sd.push_back(data::sample_sd(v));
+    moisture_out.push_back(std::move(e));
   }
   return pr;
 }
@@ -406,7 +382,6 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   History history((std::filesystem::path(o.runs_dir) / "history.h5").string(), s.source.dump(2));
   Budget budget(o.max_new_evaluations);
   CalibrationResult result;
-  json problems = json::array(), moisture = json::array();
   const auto problems_def = make_problems(s);
   // Independent problems run at once. NLopt's generator (CRS2, ISRES) is process-wide and
   // seeded per stage, so studies that use one run their problems one after another.
@@ -426,7 +401,8 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
                                     plan.dem_threads};
   const Concurrency mc_threads{inner.workers > 1 ? static_cast<int>(most_mcs) : 1, inner.dem_threads};
   struct Outcome {
-    json problem, moisture = json::array();
+    report::ProblemReport problem;
+    std::vector<report::MoistureReport> moisture;
     ProblemOutcome summary;
     std::vector<FittedMoisture> fitted;
     long computed = 0, replayed = 0;
@@ -437,7 +413,7 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     const Problem& p = problems_def[k];
     Outcome& out = outcomes[k];
     Runner run(s, model, history, p, budget, o.progress, mc_threads, core_tokens);
-    std::vector<json> stages;
+    std::vector<report::StageReport> stages;
     std::vector<double> x(p.coordinates.size());
     for (std::size_t i = 0; i < x.size(); ++i) {
       const auto start = start_of(s, p.coordinates[i]);
@@ -447,25 +423,19 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
       if (s.global.algorithm != "none") {
         const std::size_t before = run.all().size();
         const std::string res = run.run_stage(s.global, Stage::global, x);
-        stages.push_back({{"stage", "global"},
-                          {"algorithm", s.global.algorithm},
-                          {"result", res},
-                          {"evaluations", run.all().size() - before}});
+        stages.push_back({"global", s.global.algorithm, res, run.all().size() - before});
       }
       if (s.local.algorithm != "none") {
         if (const auto b = run.best()) x = run.all()[*b].x;
         const std::size_t before = run.all().size();
         const std::string res = run.run_stage(s.local, Stage::local, x);
-        stages.push_back({{"stage", "local"},
-                          {"algorithm", s.local.algorithm},
-                          {"result", res},
-                          {"evaluations", run.all().size() - before}});
+        stages.push_back({"local", s.local.algorithm, res, run.all().size() - before});
       }
       if (const auto b = run.best()) {
         const std::vector<double> xb = run.all()[*b].x;
         for (int r = 1; r < s.replicates; ++r) run.evaluate(xb, Stage::replicate, s.seed + std::uint64_t(r));
       }
-      out.problem = problem_report(s, p, run, stages, out.moisture, out.summary, out.fitted);
+      out.problem = problem_report(s, p, run, std::move(stages), out.moisture, out.summary, out.fitted);
     } catch (const BudgetReached&) {
       out.budget_reached = true;
     }
@@ -473,22 +443,26 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     out.replayed = run.replayed();
   });
   bool budget_reached = false;
+  report::CalibrationReport& rep = result.report;
   for (Outcome& out : outcomes) {
     result.computed += out.computed;
     result.replayed += out.replayed;
     budget_reached = budget_reached || out.budget_reached;
-    problems.push_back(std::move(out.problem));
-    for (auto& m : out.moisture) moisture.push_back(std::move(m));
+    rep.problems.push_back(std::move(out.problem));
+    for (auto& m : out.moisture) rep.moisture.push_back(std::move(m));
     result.problems.push_back(out.summary);
     for (const auto& f : out.fitted) result.moisture.push_back(f);
   }
   if (budget_reached) {
     result.complete = false;
+    result.report = {};
     return result;
   }
-  std::sort(moisture.begin(), moisture.end(), [](const json& a, const json& b) {
-    return a["mc_percent"].get<double>() < b["mc_percent"].get<double>();
-  });
+  // A study lists each moisture content once (study.cpp).
+  std::stable_sort(rep.moisture.begin(), rep.moisture.end(),
+                   [](const report::MoistureReport& a, const report::MoistureReport& b) {
+                     return a.mc_percent < b.mc_percent;
+                   });
   std::stable_sort(
       result.moisture.begin(), result.moisture.end(),
       [](const FittedMoisture& a, const FittedMoisture& b) { return a.mc_percent < b.mc_percent; });
@@ -507,37 +481,24 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   result.misfit = misfit;
   result.terms = total;
   result.evaluations = evaluations;
-  json data_files = json::array();
-  data_files.push_back({{"path", s.lab_data_file}, {"sha256", dem::io::sha256_file(s.lab_data_file)}});
   result.complete = true;
-  result.report = {
-      {"format", "calidem-calibration-report"},
-      {"format_version", 1},
-      {"study", s.name},
-      {"study_file", {{"path", s.file}, {"sha256", dem::io::sha256_file(s.file)}}},
-      {"data_files", data_files},
-      {"model", model.name()},
-      {"fidelity", s.model == "lab" ? json(s.fidelity) : json(nullptr)},
-      {"provenance", lab::provenance()},
-      {"cores", std::thread::hardware_concurrency()},
-      {"concurrency",
-       {{"problems_at_once", plan.workers},
-        {"moisture_contents_at_once", inner.workers},
-        {"dem_threads_each", inner.dem_threads}}},
-      {"units", "stresses kPa, densities kg/m3, K0 dimensionless; parameters SI with the unit in the name"},
-      {"misfit", misfit},
-      {"misfit_terms", total.to_json()},
-      {"misfit_definition", "sum over points of weight * ((model - lab) / uncertainty)^2"},
-      {"evaluations", evaluations},
-      {"evaluations_computed_this_run", result.computed},
-      {"evaluations_replayed_from_history", result.replayed},
-      {"evaluation_wall_s", eval_wall},
-      {"wall_s_this_run", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
-      {"history", history.path()},
-      {"problems", problems},
-      {"moisture", moisture},
-      {"study_source", s.source},
-  };
+  rep.study = s.name;
+  rep.study_file = {s.file, dem::io::sha256_file(s.file)};
+  rep.data_files = {{s.lab_data_file, dem::io::sha256_file(s.lab_data_file)}};
+  rep.model = model.name();
+  if (s.model == "lab") rep.fidelity = s.fidelity;
+  rep.provenance = lab::provenance();
+  rep.cores = std::thread::hardware_concurrency();
+  rep.concurrency = {plan.workers, inner.workers, inner.dem_threads};
+  rep.misfit = misfit;
+  rep.terms = total;
+  rep.evaluations = evaluations;
+  rep.evaluations_computed_this_run = result.computed;
+  rep.evaluations_replayed_from_history = result.replayed;
+  rep.evaluation_wall_s = eval_wall;
+  rep.wall_s_this_run = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rep.history = history.path();
+  rep.study_source = s.source;
   return result;
 }
 

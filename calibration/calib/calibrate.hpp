@@ -14,12 +14,11 @@
 #include "calibration/calib/history.hpp"
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/study.hpp"
+#include "calibration/report/calibration_report.hpp"
 
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace calidem::calib {
 
@@ -58,7 +57,7 @@ struct CalibrationResult {
   double misfit = 0;                    // summed over the fitted problems
   MisfitTerms terms;
   long evaluations = 0;
-  nlohmann::json report; // the study report, written from the above and the evaluations (file edge)
+  report::CalibrationReport report; // the study report (report::to_json writes it)
 };
 
 /// The model a study asks for ("standin" or "lab"; the lab model keeps its folders in runs_dir).

@@ -6,23 +6,6 @@
 
 namespace calidem::calib {
 
-nlohmann::json MisfitTerms::to_json() const {
-  return {{"flow_function", flow_function}, {"bulk_density", bulk_density}, {"k0", k0}, {"total", total()}};
-}
-
-nlohmann::json PointResidual::to_json() const {
-  // Stresses in kPa as everywhere in files; densities and K0 are already in their file units.
-  const double scale = kind == "flow_function" ? 1e-3 : 1.0;
-  const std::string unit = kind == "flow_function" ? "_kPa" : kind == "bulk_density" ? "_kg_m3" : "";
-  return {{"kind", kind},
-          {kind == "k0" ? "vertical_stress_kPa" : "sigma_1_kPa", stress / 1e3},
-          {"lab" + unit, lab * scale},
-          {"model" + unit, model * scale},
-          {"uncertainty" + unit, uncertainty * scale},
-          {"residual" + unit, residual() * scale},
-          {"normalised_residual", residual() / uncertainty}};
-}
-
 std::vector<data::BulkDensityPoint> bulk_density_in_range(const MoistureTarget& t) {
   std::vector<data::BulkDensityPoint> out;
   if (t.sigma_1.empty()) return out;

@@ -8,29 +8,15 @@
 // stresses inside that range, the model's density interpolated linearly between its levels.
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/study.hpp"
+#include "calibration/report/misfit_terms.hpp"
 
-#include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace calidem::calib {
 
-struct MisfitTerms {
-  double flow_function = 0, bulk_density = 0, k0 = 0; // weighted
-  double total() const { return flow_function + bulk_density + k0; }
-  nlohmann::json to_json() const;
-};
-
-struct PointResidual {
-  std::string kind;       // flow_function, bulk_density or k0
-  double stress = 0;      // Pa: sigma_1, or the K0 vertical stress
-  double lab = 0;         // SI (Pa, kg/m3, 1)
-  double model = 0;       //
-  double uncertainty = 0; // the divisor used
-  double residual() const { return model - lab; }
-  nlohmann::json to_json() const; // in file units (kPa)
-};
+// Plain values of the report layer, used by the history and the report alike.
+using report::MisfitTerms;
+using report::PointResidual;
 
 struct MoistureMisfit {
   MisfitTerms terms;

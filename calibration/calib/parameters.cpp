@@ -82,9 +82,15 @@ lab::ContactSpec with_values(lab::ContactSpec base, const std::vector<Setting>& 
   return base;
 }
 
+std::map<std::string, double> report_values(const lab::ContactSpec& c) {
+  std::map<std::string, double> v;
+  for (const auto& p : parameters()) v[p.report_key()] = p.get(c);
+  return v;
+}
+
 nlohmann::json parameters_json(const lab::ContactSpec& c) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& p : parameters()) j[p.report_key()] = p.get(c);
+  for (const auto& [key, value] : report_values(c)) j[key] = value;
   return j;
 }
 

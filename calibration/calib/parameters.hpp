@@ -10,6 +10,7 @@
 #include "calibration/lab/spec.hpp"
 #include "dem/param_fields.hpp"
 
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -58,7 +59,9 @@ struct Setting {
 /// `base` with `values` set, the fields first and then the derived ones (lambda_p reads k1).
 lab::ContactSpec with_values(lab::ContactSpec base, const std::vector<Setting>& values);
 
-/// Report form: every parameter under its report key.
+/// Every parameter's value (SI) under its report key.
+std::map<std::string, double> report_values(const lab::ContactSpec& c);
+/// The same as a JSON object (report_values).
 nlohmann::json parameters_json(const lab::ContactSpec& c);
 
 } // namespace calidem::calib

@@ -79,10 +79,10 @@ int run_calibrate(const CalibrateOptions& a, const Args& args) {
                 r.computed, r.replayed);
     return 3;
   }
-  r.report["command"] = command_line("calibrate", args);
+  r.report.command = command_line("calibrate", args);
   fs::create_directories(out);
   const std::string file = (fs::path(out) / "report.json").string();
-  lab::output::write_json(file, r.report);
+  lab::output::write_json(file, report::to_json(r.report));
   std::printf("%ld evaluation(s): %ld computed, %ld replayed from the history; misfit %.6g -> %s\n",
               r.evaluations, r.computed, r.replayed, r.misfit, file.c_str());
   for (const auto& m : r.moisture) {

@@ -30,9 +30,9 @@ calib::Study study_of(const json& j, const test::TempDir& dir) {
   return calib::load_study(file);
 }
 
-double fitted(const json& report, double mc, const char* key) {
-  for (const auto& m : report["moisture"])
-    if (m["mc_percent"].get<double>() == mc) return m["parameters"][key].get<double>();
+double fitted(const report::CalibrationReport& report, double mc, const char* key) {
+  for (const auto& m : report.moisture)
+    if (m.mc_percent == mc) return m.parameters.at(key);
   FAIL("no moisture content " << mc);
   return 0;
 }
@@ -63,21 +63,21 @@ TEST_CASE("identifiability: synthetic stand-in data are recovered within 5 % fro
   const calib::StandinModel model;
   const auto r = calib::calibrate(study, model, {dir.path("runs"), -1, false});
   REQUIRE(r.complete);
-  const json& rep = r.report;
-  MESSAGE("evaluations: " << rep["evaluations"] << ", misfit " << rep["misfit"] << ", problems "
-                          << rep["problems"][0]["stages"].dump());
+  const report::CalibrationReport& rep = r.report;
+  MESSAGE("evaluations: " << rep.evaluations << ", misfit " << rep.misfit << ", problems "
+                          << report::to_json(rep)["problems"][0]["stages"].dump());
   CHECK(fitted(rep, 1, "surface_energy_J_m2") == doctest::Approx(truth.gamma_1).epsilon(0.05));
   CHECK(fitted(rep, 2, "surface_energy_J_m2") == doctest::Approx(truth.gamma_2).epsilon(0.05));
   CHECK(fitted(rep, 1, "sliding_friction") == doctest::Approx(truth.sliding_friction).epsilon(0.05));
   CHECK(fitted(rep, 2, "sliding_friction") == fitted(rep, 1, "sliding_friction")); // shared
   CHECK(fitted(rep, 1, "k1_N_m1_5") == doctest::Approx(truth.k1).epsilon(0.05));
   // A perfect fit: every term near zero, R^2 of the flow function 1.
-  CHECK(rep["misfit"].get<double>() < 1e-3);
-  CHECK(rep["moisture"][0]["flow_function_r2"].get<double>() > 0.999);
-  CHECK(rep["moisture"][0]["residuals"].size() == 5 + 5 + 1);
-  CHECK(rep["study_file"]["sha256"].get<std::string>().size() == 64);
-  CHECK(rep["data_files"][0]["sha256"].get<std::string>().size() == 64);
-  CHECK(rep["problems"].size() == 1); // joint: friction and k1 are shared
+  CHECK(rep.misfit < 1e-3);
+  CHECK(rep.moisture[0].flow_function_r2 > 0.999);
+  CHECK(rep.moisture[0].residuals.size() == 5 + 5 + 1);
+  CHECK(rep.study_file.sha256.size() == 64);
+  CHECK(rep.data_files[0].sha256.size() == 64);
+  CHECK(rep.problems.size() == 1); // joint: friction and k1 are shared
 }
 
 TEST_CASE("per-moisture parameters only: one independent search per moisture content") {
@@ -91,7 +91,7 @@ TEST_CASE("per-moisture parameters only: one independent search per moisture con
   const auto study = study_of(j, dir);
   const auto r = calib::calibrate(study, calib::StandinModel{}, {dir.path("runs"), -1, false});
   REQUIRE(r.complete);
-  CHECK(r.report["problems"].size() == 2);
+  CHECK(r.report.problems.size() == 2);
   CHECK(fitted(r.report, 1, "surface_energy_J_m2") == doctest::Approx(truth.gamma_1).epsilon(0.01));
   CHECK(fitted(r.report, 2, "surface_energy_J_m2") == doctest::Approx(truth.gamma_2).epsilon(0.01));
 }
@@ -127,7 +127,7 @@ TEST_CASE("a local search starts each moisture content at its own start") {
   std::sort(first.begin(), first.end());
   CHECK(first[0] == doctest::Approx(7.0).epsilon(1e-12));
   CHECK(first[1] == doctest::Approx(31.0).epsilon(1e-12));
-  CHECK(r.report["evaluations"].get<long>() == 5);
+  CHECK(r.report.evaluations == 5);
 }
 
 TEST_CASE("independent problems run at once and give the same result as one after another") {
@@ -164,10 +164,10 @@ TEST_CASE("independent problems run at once and give the same result as one afte
   REQUIRE(parallel.complete);
   CHECK(one.most.load() == 1);
   CHECK(two.most.load() == 2);
-  CHECK(parallel.report["concurrency"]["problems_at_once"] == 2);
-  CHECK(parallel.report["moisture"] == serial.report["moisture"]);
-  CHECK(parallel.report["misfit"] == serial.report["misfit"]);
-  CHECK(parallel.report["evaluations"] == serial.report["evaluations"]);
+  CHECK(parallel.report.concurrency.problems_at_once == 2);
+  CHECK(report::to_json(parallel.report)["moisture"] == report::to_json(serial.report)["moisture"]);
+  CHECK(parallel.report.misfit == serial.report.misfit);
+  CHECK(parallel.report.evaluations == serial.report.evaluations);
 
   // In pieces that share one budget between the problems: nothing computed twice, same result.
   long computed = 0;
@@ -179,8 +179,8 @@ TEST_CASE("independent problems run at once and give the same result as one afte
     if (!r.complete) CHECK(r.computed == 7);
   } while (!r.complete && ++runs < 100);
   REQUIRE(r.complete);
-  CHECK(computed == serial.report["evaluations"].get<long>());
-  CHECK(r.report["moisture"] == serial.report["moisture"]);
+  CHECK(computed == serial.report.evaluations);
+  CHECK(report::to_json(r.report)["moisture"] == report::to_json(serial.report)["moisture"]);
 }
 
 TEST_CASE("a local stage after a global one searches its full budget of new points") {
@@ -196,7 +196,7 @@ TEST_CASE("a local stage after a global one searches its full budget of new poin
   const calib::StandinModel model;
   const auto r = calib::calibrate(study_of(j, dir), model, {dir.path("runs"), -1, false, 1});
   REQUIRE(r.complete);
-  for (const auto& problem : r.report["problems"]) {
+  for (const auto& problem : report::to_json(r.report)["problems"]) {
     const auto& stages = problem["stages"];
     REQUIRE(stages.size() == 2);
     CHECK(stages[0]["evaluations"] == 8);
@@ -205,7 +205,8 @@ TEST_CASE("a local stage after a global one searches its full budget of new poin
   // Without a global stage the start point is new and counts.
   j["search"]["global"] = {{"algorithm", "none"}, {"max_evaluations", 0}};
   const auto alone = calib::calibrate(study_of(j, dir), model, {dir.path("alone"), -1, false, 1});
-  for (const auto& problem : alone.report["problems"]) CHECK(problem["stages"][0]["evaluations"] == 6);
+  for (const auto& problem : report::to_json(alone.report)["problems"])
+    CHECK(problem["stages"][0]["evaluations"] == 6);
 }
 
 TEST_CASE("plan_concurrency: workers and DEM threads for the cores") {
@@ -304,7 +305,7 @@ TEST_CASE("resume: an interrupted calibration continues from the history to the 
   const calib::StandinModel model;
   const auto whole = calib::calibrate(study, model, {dir.path("whole"), -1, false});
   REQUIRE(whole.complete);
-  const long n = whole.report["evaluations"].get<long>();
+  const long n = whole.report.evaluations;
 
   // The same study in pieces of at most 37 new evaluations (one piece ends inside the global
   // stage, others inside the local one).
@@ -321,15 +322,15 @@ TEST_CASE("resume: an interrupted calibration continues from the history to the 
   CHECK(runs > 2);
   CHECK(computed == n); // nothing computed twice
   CHECK(r.replayed == n - r.computed);
-  CHECK(r.report["evaluations"].get<long>() == n);
-  CHECK(r.report["misfit"].get<double>() == whole.report["misfit"].get<double>());
-  CHECK(r.report["moisture"][0]["parameters"] == whole.report["moisture"][0]["parameters"]);
-  CHECK(r.report["moisture"][1]["parameters"] == whole.report["moisture"][1]["parameters"]);
+  CHECK(r.report.evaluations == n);
+  CHECK(r.report.misfit == whole.report.misfit);
+  CHECK(r.report.moisture[0].parameters == whole.report.moisture[0].parameters);
+  CHECK(r.report.moisture[1].parameters == whole.report.moisture[1].parameters);
 
   // A finished calibration rerun computes nothing.
   const auto again = calib::calibrate(study, model, {dir.path("pieces"), -1, false});
   CHECK(again.computed == 0);
-  CHECK(again.report["misfit"] == whole.report["misfit"]);
+  CHECK(again.report.misfit == whole.report.misfit);
 
   // A history written by another study is refused, not silently mixed in.
   json other = j;
@@ -345,10 +346,9 @@ TEST_CASE("failed evaluations are recorded with their error and penalised and th
   const FlakyModel model(30); // the upper part of the surface-energy box always fails
   const auto r = calib::calibrate(study, model, {dir.path("runs"), -1, false});
   REQUIRE(r.complete);
-  const long failed = r.report["problems"][0]["evaluations"]["failed"].get<long>();
+  const long failed = r.report.problems[0].failed;
   CHECK(failed > 0);
-  CHECK(r.report["problems"][0]["failures"][0]["error"].get<std::string>().find("simulated blow-up") !=
-        std::string::npos);
+  CHECK(r.report.problems[0].failures[0].error.find("simulated blow-up") != std::string::npos);
   CHECK(fitted(r.report, 1, "surface_energy_J_m2") == doctest::Approx(truth.gamma_1).epsilon(0.05));
   // The history holds the failures with the penalty and the message.
   calib::History h(dir.path("runs/history.h5"), "");
@@ -377,13 +377,13 @@ TEST_CASE("replicates with other seeds estimate the noise of the fitted point") 
   const auto study = study_of(j, dir);
   const auto r = calib::calibrate(study, calib::StandinModel(0.02), {dir.path("runs"), -1, false});
   REQUIRE(r.complete);
-  const auto& rep = r.report["moisture"][0]["replicates"];
+  const json rep = report::to_json(r.report)["moisture"][0]["replicates"];
   CHECK(rep["seeds"] == json::array({1, 2, 3, 4}));
   CHECK(rep["misfit_sd"].get<double>() > 0);
   CHECK(rep["sigma_u_sd_kPa"][0].get<double>() > 0);
   // Common random numbers: the same point and seed give the same misfit again.
   const auto again = calib::calibrate(study, calib::StandinModel(0.02), {dir.path("runs2"), -1, false});
-  CHECK(again.report["misfit"] == r.report["misfit"]);
+  CHECK(again.report.misfit == r.report.misfit);
 }
 
 TEST_CASE("history: an evaluation cut off half-written is dropped when the history is reopened") {

@@ -24,13 +24,14 @@ TEST_CASE("predict: the calibrated model at a mapped moisture content reproduces
   const auto study = calib::load_study(dir.write("study.json", j.dump(2)));
   const auto r = calib::calibrate(study, calib::StandinModel{}, {dir.path("runs"), -1, false});
   REQUIRE(r.complete);
-  const auto map = calib::read_map(r.report, "report.json");
+  const auto map = calib::read_map(report::to_json(r.report), "report.json");
   // Halfway between the calibrated moisture contents the line gives the mean surface energy.
   const double mc = 1.5;
   const double gamma = calib::predict_surface_energy(map, "linear", mc, false).surface_energy;
   CHECK(gamma == doctest::Approx(0.5 * (truth.gamma_1 + truth.gamma_2)).epsilon(0.02));
 
-  const auto p = calib::simulate_prediction(r.report, "report.json", mc, gamma, {}, dir.path("runs"));
+  const auto p =
+      calib::simulate_prediction(report::to_json(r.report), "report.json", mc, gamma, {}, dir.path("runs"));
   CHECK(p.nearest_calibrated_mc == 1); // a tie between 1 and 2 keeps the first
   CHECK(p.parameters.sliding_friction == truth.sliding_friction);
   CHECK(p.parameters.k1 == truth.k1);
@@ -49,8 +50,8 @@ TEST_CASE("predict: the calibrated model at a mapped moisture content reproduces
   CHECK(out["flow_function"].size() == 5);
   CHECK(out["flow_function_line"]["r2"].get<double>() > 0.99);
   // Stress levels of the user's choice, in Pa.
-  const auto q =
-      calib::simulate_prediction(r.report, "report.json", mc, gamma, {25e3, 50e3}, dir.path("runs"));
+  const auto q = calib::simulate_prediction(report::to_json(r.report), "report.json", mc, gamma, {25e3, 50e3},
+                                            dir.path("runs"));
   CHECK(q.outputs.sigma_u.size() == 2);
 }
 

@@ -92,7 +92,7 @@ TEST_CASE("an I/O error stops the calibration with nothing recorded, and the rer
   const calib::StandinModel plain;
   const auto reference = calib::calibrate(study, plain, {dir.path("reference"), -1, false});
   REQUIRE(reference.complete);
-  const long n = reference.report["evaluations"].get<long>();
+  const long n = reference.report.evaluations;
 
   for (const long fail_at : {1L, 7L, 2 * n - 3}) { // two model calls per evaluation (two MCs)
     CAPTURE(fail_at);
@@ -112,10 +112,9 @@ TEST_CASE("an I/O error stops the calibration with nothing recorded, and the rer
     const auto again = calib::calibrate(study, plain, {runs, -1, false});
     REQUIRE(again.complete);
     CHECK(again.computed == n - static_cast<long>(joint.size()));
-    CHECK(again.report["misfit"] == reference.report["misfit"]);
-    CHECK(again.report["moisture"] == reference.report["moisture"]);
-    CHECK(again.report["problems"][0]["evaluations"]["failed"] ==
-          reference.report["problems"][0]["evaluations"]["failed"]);
+    CHECK(again.report.misfit == reference.report.misfit);
+    CHECK(report::to_json(again.report)["moisture"] == report::to_json(reference.report)["moisture"]);
+    CHECK(again.report.problems[0].failed == reference.report.problems[0].failed);
   }
 }
 

@@ -68,8 +68,8 @@ TEST_CASE("status: counts by stage part-way, the file untouched, and the best po
   const auto end = calib::calibration_status(study, dir.path("runs"));
   const json& q = end["problems"][0];
   CHECK(q["replicate"]["recorded"] == 1);
-  CHECK(q["evaluations"] == done.report["evaluations"]);
-  CHECK(q["best"]["misfit"].get<double>() == done.report["misfit"].get<double>());
+  CHECK(q["evaluations"] == done.report.evaluations);
+  CHECK(q["best"]["misfit"].get<double>() == done.report.misfit);
 }
 
 TEST_CASE("status: without a global stage the local start is counted, so a finished search has none left") {
@@ -84,7 +84,7 @@ TEST_CASE("status: without a global stage the local start is counted, so a finis
 
   const auto done = calib::calibrate(study, model, {dir.path("runs"), -1, false});
   REQUIRE(done.complete);
-  REQUIRE(done.report["problems"][0]["stages"][0]["result"] == "MAXEVAL_REACHED");
+  REQUIRE(done.report.problems[0].stages[0].result == "MAXEVAL_REACHED");
   const auto end = calib::calibration_status(study, dir.path("runs"));
   const json& q = end["problems"][0];
   CHECK(q["local"]["recorded"] == 6);
