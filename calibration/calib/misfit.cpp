@@ -9,9 +9,10 @@ namespace calidem::calib {
 std::vector<data::BulkDensityPoint> bulk_density_in_range(const MoistureTarget& t) {
   std::vector<data::BulkDensityPoint> out;
   if (t.sigma_1.empty()) return out;
-  const double lo = t.sigma_1.front() * (1 - 1e-9), hi = t.sigma_1.back() * (1 + 1e-9);
+  // Both stresses are the lab file's kPa times 1e3 (lab_data.cpp), and nothing converts them
+  // back: a bulk density at a flow-function stress equals it exactly, no tolerance needed.
   for (const auto& p : t.bulk_density)
-    if (p.sigma_1 >= lo && p.sigma_1 <= hi) out.push_back(p);
+    if (p.sigma_1 >= t.sigma_1.front() && p.sigma_1 <= t.sigma_1.back()) out.push_back(p);
   return out;
 }
 

@@ -1,11 +1,13 @@
 // Study files: a good one parses (with the moisture contents resolved against the lab data);
 // each kind of mistake fails with dem::InputError naming the field.
+#include "calibration/calib/misfit.hpp"
 #include "calibration/calib/study.hpp"
 #include "dem/input_error.hpp"
 #include "tests/calib/calib_fixtures.hpp"
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <string>
 
 using namespace calidem;
@@ -121,4 +123,18 @@ TEST_CASE("bad study files fail with InputError naming the field") {
     j["lab_data"] = "/nonexistent/kprs.json";
     CHECK(error_where(j).find("/nonexistent/kprs.json") != std::string::npos);
   }
+}
+
+TEST_CASE("bulk densities compared: those at the flow function's end stresses exactly, none beyond") {
+  // The stresses are the file's kPa times 1e3 on both sides, so equal text gives equal doubles;
+  // the next double beyond either end is outside (no tolerance).
+  calib::MoistureTarget t;
+  t.sigma_1 = {17.9e3, 37.8e3, 96.7e3};
+  for (const double s1 : {std::nextafter(17.9e3, 0.0), 17.9e3, 50e3, 96.7e3, std::nextafter(96.7e3, 1e6)})
+    t.bulk_density.push_back({s1, 1200, 10, {}});
+  const auto in = calib::bulk_density_in_range(t);
+  REQUIRE(in.size() == 3);
+  CHECK(in[0].sigma_1 == 17.9e3);
+  CHECK(in[1].sigma_1 == 50e3);
+  CHECK(in[2].sigma_1 == 96.7e3);
 }
