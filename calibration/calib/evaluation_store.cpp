@@ -66,10 +66,17 @@ std::optional<StoredEvaluation> read_run_folder(const std::string& dir) {
   }
   const auto failure = lab::ept_failure(dir);
   if (!failure) return std::nullopt;
-  e.failed = true;
-  e.error = failure->error.empty() ? "?" : failure->error;
   const auto levels = lab::output::reading(config_path, [&] { return e.spec.at("sigma_1_kPa").size(); });
-  const auto finished = std::min(levels, static_cast<std::size_t>(std::max(failure->levels_finished, 0)));
+  StoredEvaluation f = failed_run(dir, *failure, levels);
+  f.spec = std::move(e.spec);
+  return f;
+}
+
+StoredEvaluation failed_run(const std::string& dir, const lab::EptFailure& failure, std::size_t levels) {
+  StoredEvaluation e;
+  e.failed = true;
+  e.error = failure.error.empty() ? "?" : failure.error;
+  const auto finished = std::min(levels, static_cast<std::size_t>(std::max(failure.levels_finished, 0)));
   for (std::size_t k = 0; k < finished; ++k) {
     const lab::EptLevel level = lab::ept_level(dir, static_cast<int>(k));
     add_level(e, level);
@@ -81,7 +88,7 @@ std::optional<StoredEvaluation> read_run_folder(const std::string& dir) {
     e.lateral_ratio.push_back(nan);
     e.aspect_ratio.push_back(nan);
   }
-  if (failure->k0_from_loading) e.outputs.k0 = failure->k0_from_loading->K;
+  if (failure.k0_from_loading) e.outputs.k0 = failure.k0_from_loading->K;
   return e;
 }
 

@@ -10,6 +10,7 @@
 // itself, so that a store is never read for another configuration. Sealed (sealed_file.hpp):
 // a changed byte is found before HDF5 reads the file.
 #include "calibration/calib/model.hpp"
+#include "calibration/lab/ept_result.hpp"
 
 #include <map>
 #include <memory>
@@ -55,6 +56,12 @@ private:
 /// the levels it finished); nullopt for an unfinished run. DamagedRunFile if a file it needs
 /// cannot be read back.
 std::optional<StoredEvaluation> read_run_folder(const std::string& dir);
+
+/// What the failed run in `dir` (its record `failure`) measured before it failed: the levels it
+/// finished, of `levels` (NaN beyond), K on the loading path if it got past the K0 stress, and
+/// the cost of its finished levels; `spec` is left empty. DamagedRunFile if a level file it
+/// needs cannot be read back. The one reader of a failed run folder, for the store and the model.
+StoredEvaluation failed_run(const std::string& dir, const lab::EptFailure& failure, std::size_t levels);
 
 /// RUNS/evaluations.h5 read, if the run folder holds one (null if not).
 std::shared_ptr<const EvaluationStore> store_in(const std::string& runs_dir);

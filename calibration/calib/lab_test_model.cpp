@@ -28,20 +28,6 @@ ModelOutputs nothing_measured(std::size_t levels) {
   return out;
 }
 
-/// What a failed run in `dir` measured before it failed (its failure record and level files).
-ModelOutputs measured_before_failure(const std::string& dir, const lab::EptFailure& failure,
-                                     std::size_t levels) {
-  ModelOutputs out = nothing_measured(levels);
-  const auto finished = std::min(levels, static_cast<std::size_t>(std::max(failure.levels_finished, 0)));
-  for (std::size_t k = 0; k < finished; ++k) {
-    const lab::EptLevel level = lab::ept_level(dir, static_cast<int>(k));
-    out.sigma_u[k] = level.sigma_u;
-    out.bulk_density[k] = level.bulk_density;
-  }
-  if (failure.k0_from_loading) out.k0 = failure.k0_from_loading->K;
-  return out;
-}
-
 } // namespace
 
 std::string run_folder_name(const nlohmann::json& spec) {
@@ -148,7 +134,7 @@ ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSp
   if (!finished)
     if (const auto failure = lab::ept_failure(dir))
       throw EvaluationFailed(lab::recorded_failure(dir, *failure).what(),
-                             measured_before_failure(dir, *failure, in.sigma_1.size()));
+                             failed_run(dir, *failure, in.sigma_1.size()).outputs);
   // A run cut off earlier left a checkpoint in checkpoints/: it takes a core before new runs.
   const fs::path checkpoints = fs::path(dir) / "checkpoints";
   const bool resumed = !finished && fs::is_directory(checkpoints) && !fs::is_empty(checkpoints);
@@ -193,7 +179,7 @@ ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSp
       return lab::run_ept(spec, options);
     } catch (const dem::SimulationError& e) {
       if (const auto failure = lab::ept_failure(dir))
-        throw EvaluationFailed(e.what(), measured_before_failure(dir, *failure, in.sigma_1.size()));
+        throw EvaluationFailed(e.what(), failed_run(dir, *failure, in.sigma_1.size()).outputs);
       throw;
     }
   }();
