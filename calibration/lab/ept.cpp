@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <system_error>
 
 namespace calidem::lab {
 
@@ -137,7 +138,7 @@ public:
         ept_failure_json({e.what(), ept_levels_written(dir_), k0_on_loading(path.loading, run_.k0_stress)}));
   }
 
-  /// summary.json from the level files and the loading path.
+  /// summary.json from the level files and the loading path; then the level files go.
   EptResult summarise(const LoadingPath& path, double time_step) const {
     json levels = json::array();
     for (int k = 0; k < this->levels(); ++k) {
@@ -155,6 +156,13 @@ public:
     for (const auto& l : levels) note_commit(l.value("provenance", json::object()));
     const json summary = ept_summary_json(spec_, run_, levels, path, commits, time_step);
     output::write_json(output::summary_path(dir_), summary);
+    // The summary holds every level file as written: they were the resume record of the
+    // unfinished run, and kept they would only duplicate it. One left behind (a kill here, or a
+    // failed remove) is harmless: a finished run is read from its summary alone.
+    for (int k = 0; k < this->levels(); ++k) {
+      std::error_code left_behind;
+      fs::remove(output::level_path(dir_, k), left_behind);
+    }
     return ept_result_from_json(summary);
   }
 

@@ -1,9 +1,11 @@
 #pragma once
 // The output folder of a virtual lab test, shared by the EPT and the K0 test: config.json (the
 // spec it runs), checkpoints/ (rested.h5, then sigma_1_K.h5 of the loading path), level_K.json
-// (each finished EPT level), failed.json (a simulation failure), records *.h5 and summary.json
-// (the finished test). Every file is written atomically; a file that is there but cannot be
-// read back is DamagedRunFile, never a result.
+// (each finished EPT level, while the run is unfinished or failed: summary.json takes them in and
+// they are removed), failed.json (a simulation failure), records *.h5 and summary.json (the
+// finished test). Every file is written atomically; a file that is there but cannot be read back
+// is DamagedRunFile, never a result. A finished folder that still has level files (written by an
+// older calidem, or a kill right after the summary) is read from its summary alone.
 #include "calibration/lab/ept_result.hpp"
 #include "calibration/lab/spec.hpp"
 #include "dem/io/checkpoint.hpp"
@@ -55,7 +57,8 @@ struct RecordedFailure : dem::SimulationError {
 /// back instead of rerunning.
 bool ept_finished(const std::string& dir);
 
-/// How many levels of the test in `dir` are finished (level_0.json, level_1.json, ... in turn).
+/// How many levels of the unfinished or failed test in `dir` are finished (level_0.json,
+/// level_1.json, ... in turn); a finished test's are in its summary (ept_result).
 int ept_levels_written(const std::string& dir);
 
 /// The record of a run in `dir` that failed (its failed.json: the error, the levels finished
@@ -67,7 +70,7 @@ std::optional<EptFailure> ept_failure(const std::string& dir);
 /// The RecordedFailure for the run in `dir` whose record ept_failure returned.
 RecordedFailure recorded_failure(const std::string& dir, const EptFailure& failure);
 
-/// Level k's result (level_K.json) of the test in `dir`.
+/// Level k's result (level_K.json) of the unfinished or failed test in `dir`.
 EptLevel ept_level(const std::string& dir, int k);
 
 /// The finished EPT in `dir` (its summary.json: it holds every level, so nothing else is read).

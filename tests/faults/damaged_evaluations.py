@@ -7,18 +7,22 @@ A copy of the fixture's finished quickstart calibration (reference_quickstart.py
 history, so that the calibration reads every evaluation back from its run folder, with:
   folder 1: summary.json overwritten with garbage
   folder 2: config.json truncated to 0 bytes
-  folder 3: a run cut off after its last level (summary.json gone, as a kill before its rename
-            leaves it) whose level_0.json is a folder: the resume reads the level files
+  folder 3: a run cut off after its last level (summary.json gone and its levels as level_K.json,
+            as a kill before its rename leaves it) whose level_0.json is a folder: the resume
+            reads the level files
 and `calidem calibrate` on it must exit 0 with the reference's report, move folders 1-3 aside
 saying so, leave nothing else moved aside, no *.tmp and no failed.json; `calidem status --json 1`
 must then work and count no failed evaluation or run.
 
-Folder 4 has level_0.json replaced with a folder although its run finished (summary.json intact).
+Folder 4 has a folder where level_0.json belongs although its run finished (summary.json intact; a
+finished run's level files are removed, but an older calidem, or a kill just after the summary,
+leaves them).
 A finished run is read back from summary.json and config.json alone, so this damage is neither read
 nor scored, and the run is not recomputed for it: the folder must stay where it is.
 
 Usage: damaged_evaluations.py CALIDEM WORK REFERENCE_QUICKSTART
 """
+import json
 import os
 import shutil
 
@@ -40,11 +44,15 @@ def body(calidem, work, refs):
     with open(f"{ev}/{garbage}/summary.json", "w") as f:
         f.write("garbage\n")
     open(f"{ev}/{truncated}/config.json", "w").close()
+    levels = F.load_json(f"{ev}/{cut_off}/summary.json", "the reference's summary")["levels"]
     os.unlink(f"{ev}/{cut_off}/summary.json")
-    os.unlink(f"{ev}/{cut_off}/level_0.json")
-    os.mkdir(f"{ev}/{cut_off}/level_0.json")
-    os.unlink(f"{ev}/{unread}/level_0.json")
-    os.mkdir(f"{ev}/{unread}/level_0.json")
+    for k, level in enumerate(levels[1:], start=1):
+        with open(f"{ev}/{cut_off}/level_{k}.json", "w") as f:
+            json.dump(level, f)
+    for folder in (cut_off, unread):
+        if os.path.isfile(f"{ev}/{folder}/level_0.json"):  # a reference made by an older calidem
+            os.unlink(f"{ev}/{folder}/level_0.json")
+        os.mkdir(f"{ev}/{folder}/level_0.json")
     r = F.run(F.calibrate(calidem, STUDY, c), c)
     wrong = []
     if r.rc != 0:

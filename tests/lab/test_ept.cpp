@@ -113,7 +113,8 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
   // from its folder later. Stresses are those of the files (kPa) in Pa, as a study always read
   // them, not the simulated values (kPa to Pa is not bitwise exact).
   CHECK(ept_result(tmp.path("g8")) == weak);
-  CHECK(ept_level(tmp.path("g8"), 1) == weak.levels[1]);
+  // The summary took the level files in: they are gone.
+  CHECK(ept_levels_written(tmp.path("g8")) == 0);
   const auto file = dem::io::read_json_file(tmp.path("g8") + "/summary.json");
   CHECK(weak.levels[1].sigma_u == file["levels"][1]["sigma_u_kPa"].get<double>() * 1e3);
   CHECK(weak.levels[1].crushing.size() == file["levels"][1]["crushing"]["time_s"].size());
@@ -124,8 +125,10 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     namespace fs = std::filesystem;
     const std::string copy = tmp.path("resumed");
     fs::copy(tmp.path("g8"), copy, fs::copy_options::recursive);
-    fs::remove(copy + "/level_1.json");
+    // Cut off after level 0 (its file, as the summary holds it) and the consolidation to level 1.
+    output::write_json(copy + "/level_0.json", file["levels"][0]);
     fs::remove(copy + "/summary.json");
+    CHECK(ept_level(copy, 0) == weak.levels[0]);
     // Progress per level: only the level this run computes is reported, with what it wrote.
     RunOptions o = quiet(copy);
     std::vector<int> reported;
@@ -140,6 +143,9 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     CHECK(reported_level == again.levels[1]);
     CHECK(su(again, 1) == su(weak, 1));
     CHECK(again.levels[1].crushing == weak.levels[1].crushing);
+    CHECK(again.levels[0] == weak.levels[0]);
+    CHECK(again.flow_function == weak.flow_function);
+    CHECK(ept_levels_written(copy) == 0);
     // Finished: a third call reads the results without simulating.
     const auto third = run_ept(small_cell(8), quiet(copy));
     CHECK(third.flow_function == weak.flow_function);
@@ -152,6 +158,16 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
     const auto back = run_ept(small_cell(8), quiet(carried));
     CHECK(back.levels == weak.levels);
     CHECK(fs::is_empty(carried + "/checkpoints")); // a simulation would have written one
+  }
+  SUBCASE("a finished folder that kept its level files (an older calidem) is read from its summary") {
+    namespace fs = std::filesystem;
+    const std::string old = tmp.path("old");
+    fs::copy(tmp.path("g8"), old, fs::copy_options::recursive);
+    for (const auto& f : fs::directory_iterator(old + "/checkpoints")) fs::remove(f.path());
+    output::write_json(old + "/level_0.json", file["levels"][0]);
+    fs::create_directories(old + "/level_1.json"); // damaged, and not read
+    CHECK(run_ept(small_cell(8), quiet(old)) == weak);
+    CHECK(fs::is_empty(old + "/checkpoints"));
   }
 }
 
