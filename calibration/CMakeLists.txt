@@ -41,6 +41,7 @@ add_library(calidem_search
 target_link_libraries(calidem_search PUBLIC calidem_dem PRIVATE NLopt::nlopt calidem_warnings)
 
 add_library(calidem_calib
+  calib/bayes_search.cpp
   calib/calibrate.cpp
   calib/evaluation_store.cpp
   calib/history.cpp
@@ -48,6 +49,7 @@ add_library(calidem_calib
   calib/map_fit.cpp
   calib/misfit.cpp
   calib/parameters.cpp
+  calib/posterior.cpp
   calib/predict.cpp
   calib/problems.cpp
   calib/runs_lock.cpp
@@ -56,6 +58,7 @@ add_library(calidem_calib
   calib/standin_model.cpp
   calib/status.cpp
   calib/study.cpp
+  calib/warm_start.cpp
 )
 target_link_libraries(calidem_calib PUBLIC calidem_lab calidem_data calidem_search PRIVATE NLopt::nlopt
                                                                                         calidem_warnings)

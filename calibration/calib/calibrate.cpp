@@ -1,11 +1,14 @@
 #include "calibration/calib/calibrate.hpp"
 
+#include "calibration/calib/bayes_search.hpp"
 #include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/core_slots.hpp"
 #include "calibration/calib/lab_test_model.hpp"
+#include "calibration/calib/posterior.hpp"
 #include "calibration/calib/problems.hpp"
 #include "calibration/calib/runs_lock.hpp"
 #include "calibration/calib/standin_model.hpp"
+#include "calibration/calib/warm_start.hpp"
 #include "calibration/data/sample_statistics.hpp"
 #include "calibration/lab/provenance.hpp"
 #include "dem/input_error.hpp"
@@ -69,7 +72,7 @@ private:
   bool stopping_ = false;
 };
 
-class Runner {
+class Runner : public BatchEvaluator {
 public:
   /// `inner`: how the moisture contents of one evaluation share this problem's cores; each of
   /// them computes on one of `cores`.
@@ -83,6 +86,41 @@ public:
 
   const EvaluationRecord& evaluate(const std::vector<double>& x, Stage stage, std::uint64_t seed) {
     const std::size_t index = all_.size();
+    if (replayed(index, x, stage, seed)) return all_.back();
+    if (!budget_.take()) throw BudgetReached{};
+    record(compute(x, stage, seed, index));
+    return all_.back();
+  }
+
+  /// The batch's points each on its own thread (the core tokens bound how many compute at
+  /// once), appended to the history in proposal order: the history does not depend on which
+  /// finished first. A batch cut by the budget records its first points, then stops.
+  void evaluate_batch(const std::vector<Proposal>& batch) override {
+    std::size_t k = 0;
+    while (k < batch.size() && replayed(all_.size(), batch[k].x, batch[k].stage, batch[k].seed)) ++k;
+    std::vector<Proposal> todo;
+    bool budget_reached = false;
+    for (; k < batch.size(); ++k) {
+      if (!budget_.take()) {
+        budget_reached = true;
+        break;
+      }
+      todo.push_back(batch[k]);
+    }
+    std::vector<EvaluationRecord> done(todo.size());
+    const std::size_t first = all_.size();
+    run_concurrently(todo.size(), {static_cast<int>(todo.size()), inner_.dem_threads}, [&](std::size_t i) {
+      done[i] = compute(todo[i].x, todo[i].stage, todo[i].seed, first + i);
+    });
+    for (auto& r : done) record(std::move(r));
+    if (budget_reached) throw BudgetReached{};
+  }
+
+  const std::vector<EvaluationRecord>& evaluations() const override { return all_; }
+
+  /// Whether evaluation `index` is answered from the history (then it is appended to all_); a
+  /// recorded evaluation of another point, stage or seed is an error.
+  bool replayed(std::size_t index, const std::vector<double>& x, Stage stage, std::uint64_t seed) {
     if (index < replay_.size()) {
       const EvaluationRecord& r = replay_[index];
       bool same = r.stage == stage && r.seed == seed && r.x.size() == x.size();
@@ -95,9 +133,13 @@ public:
                                   "away or use another --runs folder");
       ++replayed_;
       all_.push_back(r);
-      return all_.back();
+      return true;
     }
-    if (!budget_.take()) throw BudgetReached{};
+    return false;
+  }
+
+  /// Computes evaluation `index` (not recorded). Only a simulation failure is a result.
+  EvaluationRecord compute(const std::vector<double>& x, Stage stage, std::uint64_t seed, std::size_t index) {
     const auto t0 = std::chrono::steady_clock::now();
     EvaluationRecord r;
     r.stage = stage;
@@ -150,6 +192,12 @@ public:
       r.misfit = study_.failure_penalty;
     }
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+
+  /// Appends a computed evaluation to the history (durably) and to all_.
+  void record(EvaluationRecord r) {
+    const std::size_t index = all_.size();
     try {
       history_.append(problem_.name, shape_, r);
     } catch (const dem::io::IoError& e) {
@@ -163,18 +211,19 @@ public:
     ++computed_;
     if (progress_)
       std::printf("  %s #%zu (%s, seed %llu): %s; misfit %.6g%s  [%.1f s]\n", problem_.name.c_str(), index,
-                  to_string(stage).c_str(), static_cast<unsigned long long>(seed),
-                  describe_point(study_, problem_, x).c_str(), r.misfit,
+                  to_string(r.stage).c_str(), static_cast<unsigned long long>(r.seed),
+                  describe_point(study_, problem_, r.x).c_str(), r.misfit,
                   r.ok ? "" : (" FAILED: " + r.error).c_str(), r.wall_s);
     all_.push_back(std::move(r));
-    return all_.back();
   }
 
-  /// Best successful search evaluation (not replicates); ties keep the first.
+  /// Best successful search evaluation at the study's seed (not replicates, nor the Bayesian
+  /// search's replicate seeds: common random numbers make only those comparable); ties keep
+  /// the first.
   std::optional<std::size_t> best() const {
     std::optional<std::size_t> b;
     for (std::size_t i = 0; i < all_.size(); ++i) {
-      if (!all_[i].ok || all_[i].stage == Stage::replicate) continue;
+      if (!all_[i].ok || all_[i].stage == Stage::replicate || all_[i].seed != study_.seed) continue;
       if (!b || all_[i].misfit < all_[*b].misfit) b = i;
     }
     return b;
@@ -421,10 +470,16 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   // The plans fix how many evaluations compute at once (one per core token); every problem and
   // every moisture content gets its own thread, so while one waits for an evaluation another
   // problem computes (or reads a finished one back) a third computes (core_slots.hpp).
-  CoreSlots core_tokens(plan.workers * inner.workers);
-  const Concurrency problem_threads{plan.workers > 1 ? static_cast<int>(problems_def.size()) : 1,
+  // The Bayesian search computes a batch of points at once (bayes_search.hpp): its plan shares
+  // the cores between every moisture content of every point of the batch of every problem.
+  const bool bayes = s.search_method == "bayes";
+  const Concurrency batch_plan = plan_concurrency(
+      problems_def.size() * most_mcs * std::size_t(s.bayes.batch_size), cores, s.threads, overlap);
+  CoreSlots core_tokens(bayes ? batch_plan.workers : plan.workers * inner.workers);
+  const Concurrency problem_threads{plan.workers > 1 || bayes ? static_cast<int>(problems_def.size()) : 1,
                                     plan.dem_threads};
-  const Concurrency mc_threads{inner.workers > 1 ? static_cast<int>(most_mcs) : 1, inner.dem_threads};
+  const Concurrency mc_threads{inner.workers > 1 || bayes ? static_cast<int>(most_mcs) : 1,
+                               bayes ? batch_plan.dem_threads : inner.dem_threads};
   struct Outcome {
     json problem, moisture = json::array();
     ProblemOutcome summary;
@@ -444,7 +499,24 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
       x[i] = start ? to_unit(s.free[p.coordinates[i].parameter], *start) : 0.5;
     }
     try {
-      if (s.global.algorithm != "none") {
+      std::optional<BayesSearchResult> searched;
+      WarmStart warm;
+      if (bayes) {
+        warm = load_warm_start(s, p, history.path());
+        std::vector<Observation> warm_obs;
+        for (const auto& r : warm.records)
+          warm_obs.push_back(
+              {Eigen::Map<const Eigen::VectorXd>(r.x.data(), static_cast<Eigen::Index>(r.x.size())), r.ok,
+               r.misfit, r.seed});
+        searched = run_bayes_search(s, p, run, warm_obs);
+        stages.push_back(
+            {{"stage", "bayes"},
+             {"algorithm",
+              "GP-" + std::string(s.bayes.acquisition == Acquisition::expected_improvement ? "EI" : "LCB")},
+             {"result", "MAXEVAL_REACHED"},
+             {"evaluations", run.all().size()}});
+      }
+      if (!bayes && s.global.algorithm != "none") {
         const std::size_t before = run.all().size();
         const std::string res = run.run_stage(s.global, Stage::global, x);
         stages.push_back({{"stage", "global"},
@@ -452,7 +524,7 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
                           {"result", res},
                           {"evaluations", run.all().size() - before}});
       }
-      if (s.local.algorithm != "none") {
+      if (!bayes && s.local.algorithm != "none") {
         if (const auto b = run.best()) x = run.all()[*b].x;
         const std::size_t before = run.all().size();
         const std::string res = run.run_stage(s.local, Stage::local, x);
@@ -466,6 +538,14 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
         for (int r = 1; r < s.replicates; ++r) run.evaluate(xb, Stage::replicate, s.seed + std::uint64_t(r));
       }
       out.problem = problem_report(s, p, run, stages, out.moisture, out.summary, out.fitted);
+      if (searched) {
+        // The Bayesian search's own sections (bayes_search.hpp, posterior.hpp, warm_start.hpp).
+        std::vector<EvaluationRecord> data = warm.records;
+        data.insert(data.end(), run.all().begin(), run.all().end());
+        out.problem["bayes"] = searched->to_json();
+        out.problem["warm_start"] = warm.to_json();
+        out.problem["posterior"] = sample_posterior(s, p, data, model, s.model == "standin").to_json();
+      }
     } catch (const BudgetReached&) {
       out.budget_reached = true;
     }

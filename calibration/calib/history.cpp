@@ -185,7 +185,7 @@ void create_problem(Hdf5Group& root, const std::string& problem, const ProblemSh
   g.create_appendable("wall_s", ElementType::float64, 0, 64);
   g.create_appendable("checksum", ElementType::int64, 4, 64);
   g.create_group("errors");
-  g.set_attribute("stage_codes", "0 global, 1 local, 2 replicate");
+  g.set_attribute("stage_codes", "0 global, 1 local, 2 replicate, 3 initial, 4 bayes");
   g.set_attribute("status_codes", "0 ok, 1 failed (misfit = penalty; message in errors/e<index>)");
   g.set_attribute("terms_columns", "flow_function, bulk_density, k0 (weighted)");
   g.set_attribute("checksum_columns",
@@ -422,11 +422,19 @@ std::string to_string(Stage s) {
     return "local";
   case Stage::replicate:
     return "replicate";
+  case Stage::initial:
+    return "initial";
+  case Stage::bayes:
+    return "bayes";
   }
   return "unknown";
 }
 
 std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::string& path) {
+  return read_history_file(path).records;
+}
+
+HistoryFile read_history_file(const std::string& path) {
   std::string bytes;
   try {
     bytes = dem::io::read_file(path);
@@ -437,7 +445,7 @@ std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::str
   }
   Contents c = read_contents(path, bytes);
   if (c.damage) throw *c.damage;
-  return c.records;
+  return {std::move(c.study_json), std::move(c.records)};
 }
 
 History::History(const std::string& path, const std::string& study_json)

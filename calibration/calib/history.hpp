@@ -24,7 +24,8 @@
 
 namespace calidem::calib {
 
-enum class Stage : std::int32_t { global = 0, local = 1, replicate = 2 };
+// Stored as int32: codes are only ever added, so older histories read unchanged.
+enum class Stage : std::int32_t { global = 0, local = 1, replicate = 2, initial = 3, bayes = 4 };
 std::string to_string(Stage s);
 
 struct MoistureRecord {
@@ -97,5 +98,12 @@ private:
 /// fine): for looking at a calibration while it runs. InputError (naming the file) if it is
 /// missing or not a history; HistoryDamaged if it is damaged; IoError if it cannot be read.
 std::map<std::string, std::vector<EvaluationRecord>> read_history(const std::string& path);
+
+/// The same with the study text the history was started with (a warm start compares it).
+struct HistoryFile {
+  std::string study_json;
+  std::map<std::string, std::vector<EvaluationRecord>> records;
+};
+HistoryFile read_history_file(const std::string& path);
 
 } // namespace calidem::calib

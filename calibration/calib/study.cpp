@@ -90,6 +90,76 @@ SearchStage parse_stage(const json& j, const std::string& path, bool global) {
   return s;
 }
 
+BayesSettings parse_bayes(const json& j, const std::string& at, std::uint64_t study_seed) {
+  check_keys(j, at,
+             {"initial_design", "batch_size", "max_evaluations", "kernel", "acquisition", "lcb_beta",
+              "max_seeds_per_point", "seed", "discrepancy", "posterior", "warm_start", "comment"});
+  BayesSettings b;
+  b.seed = study_seed;
+  if (j.contains("initial_design"))
+    b.initial_design = integer_in(j["initial_design"], at + ".initial_design", 0, 100000);
+  if (j.contains("batch_size")) b.batch_size = integer_in(j["batch_size"], at + ".batch_size", 1, 1024);
+  if (!j.contains("max_evaluations"))
+    throw InputError(at + ".max_evaluations",
+                     "missing required field (evaluations per problem: initial design, rounds and "
+                     "replicate seeds)");
+  b.max_evaluations = integer_in(j["max_evaluations"], at + ".max_evaluations", 1, 1000000);
+  if (b.initial_design > b.max_evaluations)
+    throw InputError(at + ".initial_design",
+                     "must be <= max_evaluations (" + std::to_string(b.max_evaluations) + ")");
+  const std::string kernel = string_of(j.value("kernel", json("matern52")), at + ".kernel");
+  if (kernel == "matern52")
+    b.kernel = search::Kernel::matern52;
+  else if (kernel == "squared_exponential")
+    b.kernel = search::Kernel::squared_exponential;
+  else
+    throw InputError(at + ".kernel", "must be \"matern52\" or \"squared_exponential\"");
+  const std::string acq =
+      string_of(j.value("acquisition", json("expected_improvement")), at + ".acquisition");
+  if (acq == "expected_improvement")
+    b.acquisition = Acquisition::expected_improvement;
+  else if (acq == "lower_confidence_bound")
+    b.acquisition = Acquisition::lower_confidence_bound;
+  else
+    throw InputError(at + ".acquisition", "must be \"expected_improvement\" or \"lower_confidence_bound\"");
+  if (j.contains("lcb_beta")) b.lcb_beta = number_in(j["lcb_beta"], at + ".lcb_beta", 0, 100);
+  if (j.contains("max_seeds_per_point"))
+    b.max_seeds_per_point = integer_in(j["max_seeds_per_point"], at + ".max_seeds_per_point", 1, 100);
+  if (j.contains("seed")) {
+    if (!j["seed"].is_number_unsigned()) throw InputError(at + ".seed", "must be a non-negative integer");
+    b.seed = j["seed"].get<std::uint64_t>();
+  }
+  if (j.contains("discrepancy")) {
+    const std::string d = at + ".discrepancy";
+    check_keys(j["discrepancy"], d, {"flow_function", "bulk_density", "k0"});
+    const json& e = j["discrepancy"];
+    b.discrepancy.flow_function = number_in(e.value("flow_function", json(0.0)), d + ".flow_function", 0, 10);
+    b.discrepancy.bulk_density = number_in(e.value("bulk_density", json(0.0)), d + ".bulk_density", 0, 10);
+    b.discrepancy.k0 = number_in(e.value("k0", json(0.0)), d + ".k0", 0, 10);
+  }
+  if (j.contains("posterior")) {
+    const std::string p = at + ".posterior";
+    check_keys(j["posterior"], p, {"walkers", "steps", "identified_ratio", "predictive_draws"});
+    const json& e = j["posterior"];
+    if (e.contains("walkers")) {
+      b.posterior.walkers = integer_in(e["walkers"], p + ".walkers", 0, 100000);
+      if (b.posterior.walkers % 2) throw InputError(p + ".walkers", "must be even (0: chosen)");
+    }
+    if (e.contains("steps")) b.posterior.steps = integer_in(e["steps"], p + ".steps", 10, 10000000);
+    if (e.contains("identified_ratio"))
+      b.posterior.identified_ratio = number_in(e["identified_ratio"], p + ".identified_ratio", 0, 1);
+    if (e.contains("predictive_draws"))
+      b.posterior.predictive_draws = integer_in(e["predictive_draws"], p + ".predictive_draws", 0, 100000);
+  }
+  if (j.contains("warm_start")) {
+    const json& w = j["warm_start"];
+    if (!w.is_array()) throw InputError(at + ".warm_start", "must be an array of history.h5 files");
+    for (std::size_t i = 0; i < w.size(); ++i)
+      b.warm_start.push_back(string_of(w[i], at + ".warm_start[" + std::to_string(i) + "]"));
+  }
+  return b;
+}
+
 // Bulk density or K0 source MC: a number (must exist in the data) or "nearest" (the default).
 std::optional<double> choose_mc(const json& entry, const std::string& key, const std::string& where,
                                 const std::vector<double>& available, double mc, const std::string& what,
@@ -298,11 +368,24 @@ Study parse_study(const json& j, const std::string& file) {
   if (!j.contains("search")) throw InputError(file + ".search", "missing required field");
   {
     const std::string at = file + ".search";
-    check_keys(j["search"], at, {"global", "local", "failure_penalty"});
-    if (j["search"].contains("global")) s.global = parse_stage(j["search"]["global"], at + ".global", true);
-    if (j["search"].contains("local")) s.local = parse_stage(j["search"]["local"], at + ".local", false);
-    if (s.global.algorithm == "none" && s.local.algorithm == "none")
-      throw InputError(at, "needs a global or a local stage (or both)");
+    check_keys(j["search"], at, {"method", "global", "local", "bayes", "failure_penalty"});
+    s.search_method = string_of(j["search"].value("method", json("nlopt")), at + ".method");
+    if (s.search_method != "nlopt" && s.search_method != "bayes")
+      throw InputError(at + ".method", "must be \"nlopt\" (global and local stages) or \"bayes\"");
+    if (s.search_method == "bayes") {
+      for (const char* k : {"global", "local"})
+        if (j["search"].contains(k))
+          throw InputError(at + "." + k, "an NLopt stage; the \"bayes\" method takes \"bayes\" settings");
+      if (!j["search"].contains("bayes"))
+        throw InputError(at + ".bayes", "missing required field (the Bayesian search's settings)");
+      s.bayes = parse_bayes(j["search"]["bayes"], at + ".bayes", s.seed);
+    } else {
+      if (j["search"].contains("bayes")) throw InputError(at + ".bayes", "only with \"method\": \"bayes\"");
+      if (j["search"].contains("global")) s.global = parse_stage(j["search"]["global"], at + ".global", true);
+      if (j["search"].contains("local")) s.local = parse_stage(j["search"]["local"], at + ".local", false);
+      if (s.global.algorithm == "none" && s.local.algorithm == "none")
+        throw InputError(at, "needs a global or a local stage (or both)");
+    }
     if (j["search"].contains("failure_penalty"))
       s.failure_penalty = number_in(j["search"]["failure_penalty"], at + ".failure_penalty", 0, 1e300);
   }

@@ -4,6 +4,7 @@
 // moisture contents or one per moisture content), which are fixed, the model and its fidelity,
 // the misfit's weights and uncertainties, and the two-stage search. Parsed and checked in full
 // before anything runs; every problem is a dem::InputError naming the file and the field.
+#include "calibration/calib/bayes_settings.hpp"
 #include "calibration/calib/parameters.hpp"
 #include "calibration/data/lab_data.hpp"
 #include "dem/io/text_file.hpp"
@@ -76,8 +77,10 @@ struct Study {
   std::vector<Setting>
       fixed_derived; // applied again after the free values (a fixed lambda_p follows a free k1)
   std::uint64_t seed = 1;
-  int replicates = 1; // evaluations of the fitted point with seeds seed, seed+1, ...
+  int replicates = 1;                  // evaluations of the fitted point with seeds seed, seed+1, ...
+  std::string search_method = "nlopt"; // "nlopt": global and local stages; "bayes": bayes below
   SearchStage global, local;
+  BayesSettings bayes;
   double failure_penalty = 1e6;
   int threads = 0; // lab model: DEM threads per evaluation (0: all)
 
