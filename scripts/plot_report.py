@@ -985,7 +985,8 @@ PARAMETER_LABELS = {"surface_energy": "surface energy γ", "k1": "k₁", "k2": "
                     "f0": "f₀"}
 PARAMETER_UNITS = {"surface_energy": "J/m²", "k1": "N/m^1.5", "k2": "N/m^1.5", "lambda_p": "1",
                    "sliding_friction": "1", "rolling_friction": "1", "f0": "N"}
-STAGES = {0: ("global", "#1f77b4", "o"), 1: ("local", "#ff7f0e", "s"), 2: ("replicate", "#2ca02c", "^")}
+STAGES = {0: ("global", "#1f77b4", "o"), 1: ("local", "#ff7f0e", "s"), 2: ("replicate", "#2ca02c", "^"),
+          3: ("initial", "#9467bd", "D"), 4: ("bayes", "#8c564b", "v")}
 FAILED = "#d62728"
 TERMS = ("flow_function", "bulk_density", "k0")
 

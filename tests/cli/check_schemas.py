@@ -90,16 +90,25 @@ if calidem:  # what the program writes now, from the test data (stand-in models:
                        lhs={"samples": 5, "seed": 2})
     with open(w("sensitivity_study.json"), "w") as f:
         json.dump(sensitivity, f)
+    # The same calibration with the Bayesian search: its report's bayes, warm_start and posterior.
+    with open(os.path.join(data, "plot_calibration", "study.json")) as f:
+        bayes = json.load(f)
+    bayes.update(name="schemas_bayes", search={"method": "bayes", "bayes": {"max_evaluations": 12, "batch_size": 3,
+                                                                           "posterior": {"steps": 200}}})
+    with open(w("bayes_study.json"), "w") as f:
+        json.dump(bayes, f)
     for args in (["report", os.path.join(data, "plot_report", "study.json"), "--runs",
                   os.path.join(data, "plot_report"), "--output", w("report")],
                  ["calibrate", os.path.join(data, "plot_calibration", "study.json"), "--runs", w("calibration_runs"),
                   "--reports", w("calibration")],
+                 ["calibrate", w("bayes_study.json"), "--runs", w("bayes_runs"), "--reports", w("bayes")],
                  ["map", w("calibration", "report.json"), "--output", w("map.json")],
                  ["predict", "--map", w("map.json"), "--mc", "3", "--extrapolate", "1", "--output", w("predict.json")],
                  ["sensitivity", w("sensitivity_study.json"), "--runs", w("sensitivity_runs"), "--reports",
                   w("sensitivity")]):
         subprocess.run([calidem] + args, env=env, cwd=source, check=True, stdout=subprocess.DEVNULL)
     files += [w("report", "report.json"), w("report", "a", "summary.json"), w("calibration", "report.json"),
+              w("bayes", "report.json"),
               w("map.json"), w("predict.json"), w("sensitivity", "sensitivity.json")]
 
 failed = 0
