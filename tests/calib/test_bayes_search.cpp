@@ -190,7 +190,8 @@ TEST_CASE(
   CHECK(r.misfit < design_best / 100);
 }
 
-TEST_CASE("bayes warm start: a matching history's evaluations are data, not computed; another's are not") {
+TEST_CASE(
+    "bayes warm start: a matching history's evaluations are data, not computed, another study's are not") {
   test::TempDir dir;
   json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
   j["search"] = {{"method", "bayes"}, {"bayes", {{"max_evaluations", 20}}}};
@@ -266,6 +267,11 @@ TEST_CASE("twin test: the posterior's 95 % intervals cover the true parameters")
                         << ", k1 " << covered[2]);
   if (const char* out = std::getenv("CALIDEM_TWIN_OUT")) {
     json rep = {
+        {"format", "calidem-twin-coverage"},
+        {"format_version", 1},
+        {"command", "scripts/twin_test.sh (CALIDEM_TWIN_SETS=" + std::to_string(sets) + ")"},
+        {"study", "one moisture content (1 %) of tests/calib/calib_fixtures.hpp's synthetic study, Bayesian "
+                  "search of 40 evaluations, seed = set + 1; data noise seed 1000 + set"},
         {"sets", sets},
         {"truth",
          {{"surface_energy_J_m2", truth.gamma_1},
