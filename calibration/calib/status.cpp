@@ -126,11 +126,13 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
   const auto records =
       exists ? read_history(history)
              : std::map<std::string, std::vector<EvaluationRecord>>{}; // a rename: never half-written
-  const int global_budget = s.global.algorithm == "none" ? 0 : s.global.max_evaluations;
+  const bool bayes = s.search_method == "bayes";
+  const int global_budget = bayes || s.global.algorithm == "none" ? 0 : s.global.max_evaluations;
   // After a global stage, the local stage's first point is the best one so far again: a row,
   // read back, not counted (calibrate.cpp). Without one, the start is a new point and counted.
   const int local_budget =
-      s.local.algorithm == "none" ? 0 : s.local.max_evaluations + (global_budget > 0 ? 1 : 0);
+      bayes || s.local.algorithm == "none" ? 0 : s.local.max_evaluations + (global_budget > 0 ? 1 : 0);
+  const int bayes_budget = bayes ? s.bayes.max_evaluations : 0; // its design, rounds and replicate seeds
   const int replicate_budget = s.replicates - 1;
   json problems = json::array();
   long recorded = 0, planned = 0;
@@ -138,15 +140,18 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
     const auto it = records.find(p.name);
     const std::vector<EvaluationRecord> none;
     const auto& r = it == records.end() ? none : it->second;
-    long by_stage[3] = {0, 0, 0}, failed = 0;
+    long by_stage[5] = {0, 0, 0, 0, 0}, failed = 0; // by Stage code
     std::optional<std::size_t> best;
     for (std::size_t i = 0; i < r.size(); ++i) {
-      ++by_stage[static_cast<int>(r[i].stage)];
+      const int code = static_cast<int>(r[i].stage);
+      if (code >= 0 && code < 5) ++by_stage[code];
       if (!r[i].ok) {
         ++failed;
         continue;
       }
-      if (r[i].stage != Stage::replicate && (!best || r[i].misfit < r[*best].misfit)) best = i;
+      // As calibrate.cpp's fitted point: the study's seed (a Bayesian search's replicate seeds are not).
+      if (r[i].stage != Stage::replicate && r[i].seed == s.seed && (!best || r[i].misfit < r[*best].misfit))
+        best = i;
     }
     json pj = {{"name", p.name},
                {"evaluations", r.size()},
@@ -155,6 +160,7 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
                {"local", {{"recorded", by_stage[1]}, {"at_most", local_budget}}},
                {"replicate", {{"recorded", by_stage[2]}, {"at_most", replicate_budget}}},
                {"last_stage", r.empty() ? json() : json(to_string(r.back().stage))}};
+    if (bayes) pj["bayes"] = {{"recorded", by_stage[3] + by_stage[4]}, {"at_most", bayes_budget}};
     if (best)
       pj["best"] = {{"index", *best},
                     {"misfit", r[*best].misfit},
@@ -164,7 +170,7 @@ json calibration_status(const Study& s, const std::string& runs_dir) {
                       {"k0", r[*best].terms.k0}}},
                     {"point", describe_point(s, p, r[*best].x)}};
     recorded += static_cast<long>(r.size());
-    planned += global_budget + local_budget + replicate_budget;
+    planned += global_budget + local_budget + bayes_budget + replicate_budget;
     problems.push_back(pj);
   }
   json out = {{"format", "calidem-calibration-status"},
@@ -225,6 +231,12 @@ std::string format_status(const json& st) {
                   has_best ? p["best"]["point"].get<std::string>().c_str() : "");
     out += b;
   }
+  for (const auto& p : st["problems"])
+    if (p.contains("bayes")) {
+      std::snprintf(b, sizeof b, "  %s: Bayesian search %s (design, rounds and replicate seeds)\n",
+                    p["name"].get<std::string>().c_str(), stage(p["bayes"]).c_str());
+      out += b;
+    }
   const json& ev = st["evaluations"];
   std::snprintf(
       b, sizeof b,

@@ -8,6 +8,7 @@
 #include "calibration/calib/bayes_search.hpp"
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/history.hpp"
+#include "calibration/calib/status.hpp"
 #include "dem/input_error.hpp"
 #include "dem/random.hpp"
 #include "tests/calib/calib_fixtures.hpp"
@@ -34,7 +35,9 @@ json quickstart(bool bayes, int evaluations = 100) {
   json j = json::parse(test::read_text(test::source_path("studies/quickstart_standin.json")));
   j["lab_data"] = test::source_path("experiments_data/kprs.json");
   if (bayes)
-    j["search"] = {{"method", "bayes"}, {"bayes", {{"max_evaluations", evaluations}, {"batch_size", 4}}}};
+    j["search"] = {
+        {"method", "bayes"},
+        {"bayes", {{"max_evaluations", evaluations}, {"batch_size", 4}, {"posterior", {{"steps", 600}}}}}};
   return j;
 }
 
@@ -159,6 +162,11 @@ TEST_CASE("bayes search resumes: stopped every 13 new evaluations, the same repo
   CHECK(recs.front().stage == calib::Stage::initial);
   CHECK(recs[recs.size() - 2].stage == calib::Stage::bayes);
   CHECK(recs.back().stage == calib::Stage::replicate);
+  // calidem status counts the new stages.
+  const json st = calib::calibration_status(s, dir.path("pieces"));
+  CHECK(st["problems"][0]["bayes"] == json{{"recorded", 40}, {"at_most", 40}});
+  CHECK(st["problems"][0]["replicate"]["recorded"] == 1);
+  CHECK(st["evaluations"]["left_at_most"] == 0);
 }
 
 TEST_CASE(
