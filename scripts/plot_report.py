@@ -1048,6 +1048,8 @@ def read_calibration(r):
                                    "unit_box": r.get(f, "unit_box", wf, "number"),
                                    "at_bound": r.get(f, "at_bound", wf, "bool"),
                                    "mc_percent": r.get(f, "mc_percent", wf, "number", optional=True)})
+        # The Bayesian search's posterior (validated by the report's schema): drawn as it is.
+        pr["posterior"] = p.get("posterior") if isinstance(p.get("posterior"), dict) else None
         out["problems"].append(pr)
     for i, m in enumerate(r.get(rep, "moisture", "", "list")):
         w = f"moisture[{i}]"
@@ -1420,6 +1422,68 @@ def plot_fit_bulk_density_k0(plt, cal, folder, written):
     return True
 
 
+def plot_posterior_parameters(plt, cal, folder, written):
+    """The Bayesian search's posterior per free parameter: median and 95 % interval inside the prior box
+    (scaled coordinate: log for log-scaled parameters), identified or not."""
+    rows = []
+    for p in cal["problems"]:
+        for q in (p["posterior"] or {}).get("parameters", []):
+            rows.append((p["name"], q))
+    if not rows:
+        return False
+    fig, ax = plt.subplots(figsize=(7.5, 0.9 + 0.42 * len(rows)))
+
+    def unit(q, v):
+        lo, hi = q["prior"]["lower"], q["prior"]["upper"]
+        if q["scale"] == "log":
+            return (math.log(v) - math.log(lo)) / (math.log(hi) - math.log(lo))
+        return (v - lo) / (hi - lo)
+
+    labels = []
+    for k, (name, q) in enumerate(rows):
+        y = len(rows) - 1 - k
+        colour = PALETTE[0] if q["identified"] else "#999999"
+        ax.plot([unit(q, q["lower_95"]), unit(q, q["upper_95"])], [y, y], lw=4, color=colour, solid_capstyle="butt")
+        ax.plot([unit(q, q["median"])], [y], marker="|", ms=14, mew=2, color="black")
+        mc = f" @ MC {fmt_mc(q['mc_percent'])}" if "mc_percent" in q else ""
+        labels.append((y, f"{q['parameter']}{mc}: {q['lower_95']:.3g} - {q['upper_95']:.3g} {q['unit']}"))
+    ax.set_yticks([y for y, _ in labels], [t for _, t in labels], fontsize=8)
+    ax.set_xlim(0, 1)
+    ax.set_xlabel("position in the prior box (scaled coordinate; grey: not identified)")
+    fig.suptitle(f"Calibration {cal['study']}: posterior median and 95 % interval", fontsize=10)
+    save(plt, fig, folder, "posterior_parameters", written)
+    return True
+
+
+def plot_posterior_predictive(plt, cal, folder, written):
+    """Posterior predictive flow function (95 % band and median) against the lab points."""
+    bands = [b for p in cal["problems"] for b in (p["posterior"] or {}).get("predictive", [])
+             if b["kind"] == "flow_function"]
+    if not bands:
+        return False
+    ncol = min(4, len(bands))
+    nrow = math.ceil(len(bands) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 1.3 + 3.2 * nrow), squeeze=False)
+    for k, b in enumerate(bands):
+        ax = axes[k // ncol, k % ncol]
+        colour = PALETTE[k % len(PALETTE)]
+        s1 = b["sigma_1_kPa"]
+        ax.fill_between(s1, b["lower_2_5_kPa"], b["upper_97_5_kPa"], color=colour, alpha=0.3, label="95 % band")
+        ax.plot(s1, b["median_kPa"], color=colour, label="median")
+        ax.plot([x for x, _ in b["lab_kPa"]], [y for _, y in b["lab_kPa"]], ls="none", marker="o", mfc="white",
+                color="black", label="lab")
+        ax.set_title(f"MC {fmt_mc(b['mc_percent'])}", fontsize=9)
+        ax.set_xlabel(f"{S1} (kPa)")
+        if k % ncol == 0:
+            ax.set_ylabel(f"{SU} (kPa)")
+        ax.legend(loc="upper left", frameon=False, fontsize=8)
+    for k in range(len(bands), nrow * ncol):
+        axes[k // ncol, k % ncol].set_visible(False)
+    fig.suptitle(f"Calibration {cal['study']}: posterior predictive flow function", fontsize=10)
+    save(plt, fig, folder, "posterior_predictive", written)
+    return True
+
+
 def plot_moisture_map(plt, mp, folder, written, title=""):
     import numpy as np
     lo, hi = mp["range"]
@@ -1698,6 +1762,10 @@ def plot_calibration_report(r, path):
         figs.append(("fit_flow_function", "flow function fitted against lab"))
     if plot_fit_bulk_density_k0(plt, cal, folder, written):
         figs.append(("fit_bulk_density_k0", "bulk density and K0 fitted against lab"))
+    if plot_posterior_parameters(plt, cal, folder, written):
+        figs.append(("posterior_parameters", "posterior medians and 95 % intervals (Bayesian search)"))
+    if plot_posterior_predictive(plt, cal, folder, written):
+        figs.append(("posterior_predictive", "posterior predictive flow function (Bayesian search)"))
     if mp is not None:
         plot_moisture_map(plt, mp[0], folder, written, f"Calibration {cal['study']}: surface energy against moisture")
         figs.append(("moisture_map", "moisture map"))

@@ -5,8 +5,6 @@
 #include "calibration/search/ensemble_sampler.hpp"
 #include "dem/random.hpp"
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -227,26 +225,12 @@ Posterior sample_posterior(const Study& s, const Problem& p, const std::vector<E
   if (obs.size() < 2) return post;
   const LogMisfitData lm = log_misfit_data(obs);
   const search::GaussianProcess gp = fit_surrogate(b.kernel, lm.data, b.seed + 0x7057);
-  // The likelihood averaged over the surrogate's latent uncertainty of log misfit_post,
-  // E[exp(-exp(f) / 2)] with f ~ N(mean, variance): where the surrogate is unsure the posterior
-  // is wider, not overconfident (Gauss-Hermite, 16 nodes, Golub-Welsch).
-  constexpr int nodes = 16;
-  Eigen::MatrixXd jacobi = Eigen::MatrixXd::Zero(nodes, nodes);
-  for (int k = 1; k < nodes; ++k) jacobi(k, k - 1) = jacobi(k - 1, k) = std::sqrt(double(k));
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gh(jacobi);
-  const Eigen::VectorXd gh_x = gh.eigenvalues();
-  const Eigen::VectorXd gh_logw = gh.eigenvectors().row(0).transpose().array().square().log();
+  // exp(mean): the surrogate's median of misfit_post. Its variance is not used: averaging the
+  // likelihood over it (tried) puts the mass of a misfit in the thousands where the surrogate
+  // extrapolates, far from every evaluation, instead of at the fit.
   const auto log_density = [&](const Eigen::Ref<const Eigen::VectorXd>& u) {
     if ((u.array() < 0).any() || (u.array() > 1).any()) return -std::numeric_limits<double>::infinity();
-    const search::Prediction pr = gp.predict(u);
-    const double sd = std::sqrt(pr.variance);
-    double top = -std::numeric_limits<double>::infinity();
-    Eigen::VectorXd terms(nodes);
-    for (int i = 0; i < nodes; ++i) {
-      terms(i) = gh_logw(i) - 0.5 * std::exp(pr.mean + sd * gh_x(i));
-      top = std::max(top, terms(i));
-    }
-    return top + std::log((terms.array() - top).exp().sum());
+    return -0.5 * std::exp(gp.predict(u).mean);
   };
   // The walkers start in a small ball around the best evaluation (emcee's advice); the burn-in,
   // half the chain, lets them spread over the posterior.
@@ -311,7 +295,9 @@ Posterior sample_posterior(const Study& s, const Problem& p, const std::vector<E
     for (int i = 0; i < n; ++i) {
       const Eigen::Index row =
           static_cast<Eigen::Index>((static_cast<long>(i) * flat.rows()) / std::max(1, n));
-      const std::vector<double> x(flat.row(row).data(), flat.row(row).data() + d);
+      // One draw, copied element by element (a row of the column-major matrix is strided).
+      std::vector<double> x(static_cast<std::size_t>(d));
+      for (int k = 0; k < d; ++k) x[static_cast<std::size_t>(k)] = flat(row, k);
       std::vector<ModelOutputs> draw;
       try {
         for (std::size_t m = 0; m < p.mcs.size(); ++m) {

@@ -8,9 +8,9 @@
 //   sigma^2 = u_lab^2 + (discrepancy_kind lab)^2 + (packing_kind lab)^2,
 // packing_kind the pooled relative sd of that kind's outputs over points evaluated with several
 // seeds (0 without replicates). It is recomputed for every stored evaluation from its outputs
-// and modelled by a Gaussian process on log(misfit_post); the likelihood is averaged over the
-// surrogate's latent normal distribution of it (Gauss-Hermite), so that the posterior is wider
-// where the surrogate is unsure. Sampled with search::sample_ensemble.
+// and modelled by a Gaussian process on log(misfit_post); the sampler uses exp(GP mean), the
+// surrogate's median, not its variance (posterior.cpp says why). Sampled with
+// search::sample_ensemble.
 #include "calibration/calib/history.hpp"
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/problems.hpp"

@@ -256,10 +256,16 @@ TEST_CASE("twin test: the posterior's 95 % intervals cover the true parameters")
     }
     json j = test::synthetic_study(dir.write("noisy.json", data.dump(2)));
     j["moisture"] = json::array({j["moisture"][0]});
-    j["search"] = {{"method", "bayes"}, {"bayes", {{"max_evaluations", 40}, {"seed", set + 1}}}};
+    j["search"] = {{"method", "bayes"}, {"bayes", {{"max_evaluations", 60}, {"seed", set + 1}}}};
     const auto r = calib::calibrate(study_of(j, dir), calib::StandinModel{}, {dir.path("runs"), -1, false});
     REQUIRE(r.complete);
     const json& ps = r.report["problems"][0]["posterior"]["parameters"];
+    // The predictive flow function (the stand-in at posterior draws) follows the lab points to
+    // within a few of their 0.2 kPa.
+    for (const auto& b : r.report["problems"][0]["posterior"]["predictive"])
+      if (b["kind"] == "flow_function")
+        for (std::size_t l = 0; l < b["lab_kPa"].size(); ++l)
+          CHECK(std::abs(b["median_kPa"][l].get<double>() - b["lab_kPa"][l][1].get<double>()) < 0.8);
     json w = json::object();
     for (const auto& p : ps)
       for (std::size_t k = 0; k < names.size(); ++k)
@@ -279,7 +285,7 @@ TEST_CASE("twin test: the posterior's 95 % intervals cover the true parameters")
         {"format_version", 1},
         {"command", "scripts/twin_test.sh (CALIDEM_TWIN_SETS=" + std::to_string(sets) + ")"},
         {"study", "one moisture content (1 %) of tests/calib/calib_fixtures.hpp's synthetic study, Bayesian "
-                  "search of 40 evaluations, seed = set + 1; data noise seed 1000 + set"},
+                  "search of 60 evaluations, seed = set + 1; data noise seed 1000 + set"},
         {"sets", sets},
         {"truth",
          {{"surface_energy_J_m2", truth.gamma_1},
