@@ -199,6 +199,29 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "bayes search with the lower confidence bound and squared-exponential kernel improves on its design") {
+  test::TempDir dir;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
+  j["search"] = {{"method", "bayes"},
+                 {"bayes",
+                  {{"max_evaluations", 30},
+                   {"batch_size", 2},
+                   {"acquisition", "lower_confidence_bound"},
+                   {"kernel", "squared_exponential"}}}};
+  const auto s = study_of(j, dir);
+  const auto r = calib::calibrate(s, calib::StandinModel{}, {dir.path("runs"), -1, false});
+  REQUIRE(r.complete);
+  const auto recs = calib::read_history(dir.path("runs/history.h5")).at("joint");
+  double design_best = 1e300;
+  for (const auto& e : recs)
+    if (e.stage == calib::Stage::initial) design_best = std::min(design_best, e.misfit);
+  MESSAGE("misfit: best of the design " << design_best << ", fitted " << r.misfit);
+  CHECK(recs.size() == 30);
+  CHECK(r.report["problems"][0]["stages"][0]["algorithm"] == "GP-LCB");
+  CHECK(r.misfit < design_best / 10);
+}
+
+TEST_CASE(
     "bayes warm start: a matching history's evaluations are data, not computed, another study's are not") {
   test::TempDir dir;
   json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
