@@ -50,6 +50,7 @@ json problem_json(const ProblemReport& p) {
               {"failed", p.failed}}},
             {"failures", failures},
             {"evaluation_wall_s", p.evaluation_wall_s}};
+  for (const auto& [key, section] : p.search_sections) j[key] = section;
   if (!p.best) {
     j["fitted"] = false;
     j["note"] = "no evaluation succeeded";

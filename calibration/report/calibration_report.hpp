@@ -74,6 +74,10 @@ struct ProblemReport {
   std::vector<FailureReport> failures; // the first 20
   double evaluation_wall_s = 0;        // s, summed over its evaluations
   std::optional<BestEvaluation> best;
+  // Sections of a search method's own (the Bayesian search's "bayes", "warm_start", "posterior"),
+  // written by their types in calib/ (bayes_search.hpp, posterior.hpp, warm_start.hpp), which
+  // this layer cannot name: key -> JSON object.
+  std::map<std::string, nlohmann::json> search_sections;
 };
 
 /// The fitted point with other seeds, as an estimate of the packing noise.
