@@ -5,6 +5,7 @@
 #   calidem_search  GP surrogate and MCMC (search/)               -> dem
 #   calidem_calib   studies, misfit, searches, history (calib/)   -> lab, data, search
 #   calidem_bench   the kernel benchmark's harness (bench/)        -> lab
+#   calidem_pool    the MPI evaluation pool (pool/), if MPI found  -> calib, MPI
 #   calidem         the command line (cli/): parses and prints     -> all
 # A static library leaves its undefined symbols to the final link, so each layer is also linked
 # whole into a small program with only its declared dependencies (calidem_layer_<name>, built
@@ -68,7 +69,28 @@ target_link_libraries(calidem_bench PUBLIC calidem_lab PRIVATE calidem_warnings)
 add_library(calidem_calibration INTERFACE)
 target_link_libraries(calidem_calibration INTERFACE calidem_calib calidem_report)
 
-foreach(layer data lab report search calib bench)
+# The MPI evaluation pool (issue 30; calibration/pool/): rank 0 runs the search, the other ranks
+# compute its evaluations. Optional: without MPI (or with CALIDEM_MPI OFF) calidem builds and
+# runs as before, and refuses only what needs MPI.
+option(CALIDEM_MPI "build the MPI evaluation pool when MPI is found" ON)
+set(CALIDEM_HAVE_MPI OFF)
+if(CALIDEM_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(CALIDEM_HAVE_MPI ON)
+  else()
+    message(STATUS "MPI (C++) not found: calidem without the evaluation pool (apt-get install libopenmpi-dev)")
+  endif()
+endif()
+set(CALIDEM_HAVE_MPI ${CALIDEM_HAVE_MPI} PARENT_SCOPE)
+set(calidem_layers data lab report search calib bench)
+if(CALIDEM_HAVE_MPI)
+  add_library(calidem_pool pool/pool.cpp pool/wire.cpp)
+  target_link_libraries(calidem_pool PUBLIC calidem_calib MPI::MPI_CXX PRIVATE calidem_warnings)
+  list(APPEND calidem_layers pool)
+endif()
+
+foreach(layer ${calidem_layers})
   add_executable(calidem_layer_${layer} ${PROJECT_SOURCE_DIR}/cmake/layer_check.cpp)
   target_link_libraries(calidem_layer_${layer} PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,calidem_${layer}>")
 endforeach()
@@ -76,6 +98,9 @@ target_link_libraries(calidem_layer_report PRIVATE calidem_lab calidem_data)
 target_link_libraries(calidem_layer_search PRIVATE NLopt::nlopt)
 target_link_libraries(calidem_layer_bench PRIVATE calidem_lab)
 target_link_libraries(calidem_layer_calib PRIVATE calidem_lab calidem_data calidem_search NLopt::nlopt)
+if(CALIDEM_HAVE_MPI)
+  target_link_libraries(calidem_layer_pool PRIVATE calidem_calib MPI::MPI_CXX)
+endif()
 
 # The command line: CLI11 (header-only) parses it; each cli/*.cpp registers one subcommand.
 find_package(CLI11 CONFIG REQUIRED)
@@ -86,6 +111,7 @@ add_executable(calidem
   cli/calibrate.cpp
   cli/contact_curve.cpp
   cli/demo.cpp
+  cli/evaluation_pool.cpp
   cli/help.cpp
   cli/import_wpd.cpp
   cli/lab_tests.cpp
@@ -97,6 +123,10 @@ add_executable(calidem
   cli/status.cpp
 )
 target_link_libraries(calidem PRIVATE calidem_calibration calidem_bench calidem_dem calidem_warnings CLI11::CLI11)
+if(CALIDEM_HAVE_MPI)
+  target_link_libraries(calidem PRIVATE calidem_pool)
+  target_compile_definitions(calidem PRIVATE CALIDEM_HAVE_MPI)
+endif()
 # `calidem plot` finds scripts/plot_report.py in the source tree it was built from.
 target_compile_definitions(calidem PRIVATE CALIDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

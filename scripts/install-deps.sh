@@ -5,11 +5,12 @@
 # cli:report-schemas); strace injects the kills and I/O errors of the fault tests; mkdocs builds the
 # documentation site (docs/, mkdocs.yml; test cli:docs-site). python3-sklearn and python3-emcee are
 # test-only: the references that the Gaussian process and the ensemble sampler are checked against
-# (tests/search/, run with /usr/bin/python3).
+# (tests/search/, run with /usr/bin/python3). libopenmpi-dev and openmpi-bin: the MPI evaluation pool
+# (mpirun -np N calidem calibrate; optional, calidem builds without it) and its tests (label mpi).
 set -euo pipefail
 packages=(build-essential cmake ninja-build git libeigen3-dev libnlopt-cxx-dev libhdf5-dev nlohmann-json3-dev
           doctest-dev libcli11-dev libssl-dev strace clang-format python3-matplotlib python3-numpy python3-h5py
-          python3-jsonschema mkdocs python3-sklearn python3-emcee)
+          python3-jsonschema mkdocs python3-sklearn python3-emcee libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

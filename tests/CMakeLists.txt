@@ -22,6 +22,11 @@ add_subdirectory(cli)
 # writer (python3, strace): minutes, labelled "faults".
 add_subdirectory(faults)
 
+# The MPI evaluation pool (mpirun -np 3 on the stand-in, label "mpi"), where it is built.
+if(CALIDEM_HAVE_MPI)
+  add_subdirectory(mpi)
+endif()
+
 # Calibration layer (lab data loading and validation, importers, lab-test specs and study reports,
 # and a 40-particle EPT that runs every stage): fast, so labelled "unit" and also run under the
 # sanitizers. The tests read the shipped experiments_data/ files from the source tree.

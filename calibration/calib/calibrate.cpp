@@ -394,7 +394,7 @@ double to_unit(const FreeParameter& f, double v) {
 }
 
 std::unique_ptr<Model> make_model(const Study& s, const std::string& runs_dir, RunProgress progress) {
-  if (s.model == "standin") return std::make_unique<StandinModel>(s.standin_noise);
+  if (s.model == "standin") return std::make_unique<StandinModel>(s.standin_noise, s.standin_delay_s);
   return std::make_unique<LabTestModel>(s.fidelity, s.test_spec, s.threads,
                                         (std::filesystem::path(runs_dir) / "evaluations").string(),
                                         s.file + ".test_spec", progress, store_in(runs_dir));
@@ -411,13 +411,15 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   // Independent problems run at once. NLopt's generator (CRS2, ISRES) is process-wide and
   // seeded per stage, so studies that use one run their problems one after another.
   const bool random_search = s.global.algorithm == "CRS2" || s.global.algorithm == "ISRES";
-  const bool overlap = evaluations_may_overlap();
-  const int cores = available_cores(o.cores);
-  const Concurrency plan = plan_concurrency(problems_def.size(), cores, s.threads, overlap && !random_search);
+  const EvaluationSlots slots = evaluation_slots(o.cores, s.threads, o.pool);
+  const bool overlap = slots.may_overlap;
+  const int cores = slots.cores;
+  const int threads = slots.threads_per_evaluation;
+  const Concurrency plan = plan_concurrency(problems_def.size(), cores, threads, overlap && !random_search);
   // A joint problem's moisture contents share the cores of its worker (the RNG is not involved).
   std::size_t most_mcs = 1;
   for (const Problem& p : problems_def) most_mcs = std::max(most_mcs, p.mcs.size());
-  const Concurrency inner = plan_concurrency(most_mcs, std::max(1, cores / plan.workers), s.threads, overlap);
+  const Concurrency inner = plan_concurrency(most_mcs, std::max(1, cores / plan.workers), threads, overlap);
   // The plans fix how many evaluations compute at once (one per core token); every problem and
   // every moisture content gets its own thread, so while one waits for an evaluation another
   // problem computes (or reads a finished one back) a third computes (core_slots.hpp).
@@ -538,6 +540,9 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
       {"moisture", moisture},
       {"study_source", s.source},
   };
+  if (o.pool.workers > 0)
+    result.report["concurrency"]["pool"] = {{"workers", o.pool.workers},
+                                            {"threads_per_worker", o.pool.threads_per_worker}};
   return result;
 }
 

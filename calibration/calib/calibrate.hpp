@@ -11,6 +11,7 @@
 // is seeded with the study seed before each stage), so a restarted calibration answers the
 // first recorded evaluations of each problem from the history, in order, after checking that
 // NLopt asked for the same point, stage and seed; only then does it compute new ones.
+#include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/history.hpp"
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/study.hpp"
@@ -28,6 +29,10 @@ struct CalibrationOptions {
   long max_new_evaluations = -1; // stop after this many newly computed evaluations (-1: no limit)
   bool progress = false;         // a line per computed evaluation on stdout
   int cores = 0;                 // cores to use for problems run at once (0: all of the machine's)
+  // An MPI evaluation pool that `model` ships the evaluations to (calibration/pool/): its
+  // workers are the cores of the plans, and the report's concurrency names it. The result is
+  // the same with or without it (the searches are the same; only who computes differs).
+  PoolShape pool{};
 };
 
 /// The fitted point of one moisture content (SI), as the report gives it.

@@ -34,6 +34,28 @@ inline bool evaluations_may_overlap() {
   return dem::io::hdf5_is_thread_safe();
 }
 
+/// The worker processes of an MPI evaluation pool (calibration/pool/) as the plans see them;
+/// workers 0: no pool, the evaluations compute in this process.
+struct PoolShape {
+  int workers = 0;
+  int threads_per_worker = 0; // each worker's OpenMP threads (reported only)
+};
+
+/// What the plans below share out among the evaluations.
+struct EvaluationSlots {
+  int cores = 1;
+  int threads_per_evaluation = 0; // 0: choose
+  bool may_overlap = true;
+};
+
+/// This machine's cores (`cores`, 0 all) with the study's threads per evaluation, or with a
+/// pool its workers, one evaluation each: the process that plans computes none itself, so its
+/// threads only wait, and the workers' DEM (and HDF5) is in their own processes.
+inline EvaluationSlots evaluation_slots(int cores, int study_threads, const PoolShape& pool) {
+  if (pool.workers > 0) return {pool.workers, 1, true};
+  return {available_cores(cores), study_threads, evaluations_may_overlap()};
+}
+
 /// How many workers and DEM threads each, for `tasks` independent tasks on `cores` cores, given
 /// the study's threads per evaluation (0: choose). Tasks that may not overlap run one at a
 /// time, each with the study's threads or all the cores.

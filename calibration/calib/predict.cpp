@@ -53,13 +53,11 @@ lab::ContactSpec predicted_parameters(const json& report, double surface_energy,
 
 FlowFunctionPrediction simulate_prediction(const json& report, const std::string& where, double mc_percent,
                                            double surface_energy, const std::vector<double>& sigma_1,
-                                           const std::string& runs_dir) {
+                                           const std::string& runs_dir, const Model* model) {
   FlowFunctionPrediction p;
   p.mc_percent = mc_percent;
   p.parameters = predicted_parameters(report, surface_energy, where);
-  if (!report.contains("study_source") || !report.contains("study_file"))
-    throw InputError(where + ".study_source", "missing: the report does not hold its study");
-  const Study study = parse_study(report["study_source"], report["study_file"].at("path").get<std::string>());
+  const Study study = prediction_study(report, where);
   const MoistureTarget* nearest = nullptr;
   for (const MoistureTarget& t : study.moisture)
     if (!nearest || std::abs(t.mc_percent - mc_percent) < std::abs(nearest->mc_percent - mc_percent))
@@ -70,11 +68,18 @@ FlowFunctionPrediction simulate_prediction(const json& report, const std::string
   p.k0_stress = nearest->k0_stress;
   p.seed = study.seed;
   const RunsLock writer(runs_dir, "calidem predict --simulate (" + study.name + ")");
-  const auto model = make_model(study, runs_dir, RunProgress::stages);
+  std::unique_ptr<Model> own;
+  if (!model) model = (own = make_model(study, runs_dir, RunProgress::stages)).get();
   ModelInput in{p.parameters, p.sigma_1, p.k0_stress,
                 study.name + "_predict_mc" + dem::format_number(mc_percent)};
   p.outputs = model->evaluate(in, p.seed);
   return p;
+}
+
+Study prediction_study(const json& report, const std::string& where) {
+  if (!report.contains("study_source") || !report.contains("study_file"))
+    throw InputError(where + ".study_source", "missing: the report does not hold its study");
+  return parse_study(report["study_source"], report["study_file"].at("path").get<std::string>());
 }
 
 json FlowFunctionPrediction::to_json() const {

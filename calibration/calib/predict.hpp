@@ -6,6 +6,7 @@
 // at every calibrated moisture content (fixed or shared).
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/parameters.hpp"
+#include "calibration/calib/study.hpp"
 
 #include <string>
 #include <vector>
@@ -34,8 +35,14 @@ lab::ContactSpec predicted_parameters(const nlohmann::json& report, double surfa
 /// Evaluates the report's study model at `mc_percent` with `surface_energy`, at `sigma_1` (Pa;
 /// empty: the lab stresses of the nearest calibrated moisture content) with the study's seed.
 /// The lab model's run folder goes under `runs_dir`/evaluations, as a calibration's would.
+/// `model`: what evaluates, if not the study's own (make_model): an MPI pool's on rank 0.
 FlowFunctionPrediction simulate_prediction(const nlohmann::json& report, const std::string& where,
                                            double mc_percent, double surface_energy,
-                                           const std::vector<double>& sigma_1, const std::string& runs_dir);
+                                           const std::vector<double>& sigma_1, const std::string& runs_dir,
+                                           const Model* model = nullptr);
+
+/// The study of the calibration `report` (its study_source); an InputError naming `where` if
+/// the report does not hold it.
+Study prediction_study(const nlohmann::json& report, const std::string& where);
 
 } // namespace calidem::calib

@@ -51,7 +51,20 @@ SensitivityStudy parse_sensitivity_study(const json& j, const std::string& file)
   if (s.fidelity != "full" && s.fidelity != "reduced")
     throw InputError(file + ".fidelity", "must be \"full\" or \"reduced\"");
   if (j.contains("test_spec")) s.test_spec = j["test_spec"];
-  if (j.contains("standin")) s.standin_noise = j["standin"].value("noise_relative", 0.0);
+  if (j.contains("standin")) {
+    const json& st = j["standin"];
+    if (!st.is_object()) throw InputError(file + ".standin", "must be a JSON object");
+    for (auto it = st.begin(); it != st.end(); ++it)
+      if (it.key() != "noise_relative" && it.key() != "delay_s")
+        throw InputError(file + ".standin." + it.key(), "unknown key (allowed: noise_relative, delay_s)");
+    s.standin_noise = st.value("noise_relative", 0.0);
+    if (st.contains("delay_s")) {
+      const json& d = st["delay_s"];
+      if (!d.is_number() || !(d.get<double>() >= 0 && d.get<double>() <= 3600))
+        throw InputError(file + ".standin.delay_s", "must be a number of seconds in [0, 3600]");
+      s.standin_delay_s = d.get<double>();
+    }
+  }
   if (j.contains("threads")) s.threads = int_in(j["threads"], file + ".threads", 0, 4096);
   if (j.contains("seed")) s.seed = seed_of(j["seed"], file + ".seed");
   if (!j.contains("parameters")) throw InputError(file + ".parameters", "missing required field");
@@ -116,7 +129,8 @@ SensitivityStudy parse_sensitivity_study(const json& j, const std::string& file)
   return s;
 }
 
-json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, bool progress) {
+json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, bool progress,
+                     const PoolShape& pool) {
   std::vector<std::string> names;
   const auto label = [](double s1) {
     char b[48];
@@ -167,12 +181,12 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
     }
     return y;
   };
-  cores = available_cores(cores);
+  const EvaluationSlots slots = evaluation_slots(cores, s.threads, pool);
   std::size_t evaluated = 0; // labels the points of successive designs
   Concurrency used{1, 1};
   const BatchFunction batch = [&](const std::vector<std::vector<double>>& points) {
     std::vector<std::vector<double>> y(points.size());
-    used = plan_concurrency(points.size(), cores, s.threads, evaluations_may_overlap());
+    used = plan_concurrency(points.size(), slots.cores, slots.threads_per_evaluation, slots.may_overlap);
     std::atomic<std::size_t> finished{0};
     run_concurrently(points.size(), used, [&](std::size_t i) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -238,6 +252,9 @@ json run_sensitivity(const SensitivityStudy& s, const Model& model, int cores, b
   });
   report["failures"] = failures;
   report["concurrency"] = {{"points_at_once", used.workers}, {"dem_threads_each", used.dem_threads}};
+  if (pool.workers > 0)
+    report["concurrency"]["pool"] = {{"workers", pool.workers},
+                                     {"threads_per_worker", pool.threads_per_worker}};
   return report;
 }
 

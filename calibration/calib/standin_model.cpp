@@ -2,8 +2,10 @@
 
 #include "dem/simulation_error.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 namespace calidem::calib {
 
@@ -19,6 +21,7 @@ double unit_noise(std::uint64_t seed, std::uint64_t index) {
 } // namespace
 
 ModelOutputs StandinModel::evaluate(const ModelInput& in, std::uint64_t seed) const {
+  if (delay_s_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_s_));
   const lab::ContactSpec& p = in.contact;
   if (!(p.k1 > 0) || !(p.k2 >= p.k1))
     throw dem::SimulationError("stand-in model: needs 0 < k1 <= k2, got k1 " + std::to_string(p.k1) +

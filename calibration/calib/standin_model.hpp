@@ -11,19 +11,24 @@
 //
 // with gamma in J/m^2, k1 in N/m^1.5, f0 in N. Optional noise multiplies every output by
 // (1 + noise_relative u), u in [-1, 1] a hash of (seed, output index): it depends on the seed and
-// not on the parameters, as packing noise with common random numbers does.
+// not on the parameters, as packing noise with common random numbers does. An optional delay
+// (seconds of sleep per evaluation, no CPU) gives it the cost of a simulation, so that the MPI
+// evaluation pool's scaling can be measured on it (scripts/pool_bench.sh).
 #include "calibration/calib/model.hpp"
 
 namespace calidem::calib {
 
 class StandinModel : public Model {
 public:
-  explicit StandinModel(double noise_relative = 0) : noise_(noise_relative) {}
+  /// `delay_s`: seconds each evaluation sleeps before it answers, in [0, 3600].
+  explicit StandinModel(double noise_relative = 0, double delay_s = 0)
+      : noise_(noise_relative), delay_s_(delay_s) {}
   ModelOutputs evaluate(const ModelInput& input, std::uint64_t seed) const override;
   std::string name() const override { return "standin"; }
 
 private:
   double noise_;
+  double delay_s_;
 };
 
 } // namespace calidem::calib

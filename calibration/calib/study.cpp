@@ -238,9 +238,11 @@ Study parse_study(const json& j, const std::string& file) {
     s.test_spec = j["test_spec"];
   }
   if (j.contains("standin")) {
-    check_keys(j["standin"], file + ".standin", {"noise_relative"});
+    check_keys(j["standin"], file + ".standin", {"noise_relative", "delay_s"});
     s.standin_noise =
         number_in(j["standin"].value("noise_relative", json(0.0)), file + ".standin.noise_relative", 0, 0.5);
+    s.standin_delay_s =
+        number_in(j["standin"].value("delay_s", json(0.0)), file + ".standin.delay_s", 0, 3600);
   }
   if (j.contains("seed")) {
     if (!j["seed"].is_number_unsigned()) throw InputError(file + ".seed", "must be a non-negative integer");

@@ -64,6 +64,7 @@ struct Study {
   std::string fidelity = "reduced";
   nlohmann::json test_spec = nlohmann::json::object(); // lab model: overrides of the fidelity preset
   double standin_noise = 0;
+  double standin_delay_s = 0; // s, the stand-in's sleep per evaluation ("standin": {"delay_s"})
   std::string lab_data_file;
   data::LabDataset lab_data;
   Measurements measurements;

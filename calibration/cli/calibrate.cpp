@@ -1,11 +1,13 @@
 // calidem calibrate STUDY.json: fits the study's free contact parameters to its lab data
 // (calibration/calib/calibrate.hpp), recording every evaluation in runs/<study>/history.h5 and
 // writing reports/<study>/report.json. Interrupted (or stopped by --max-evaluations), the same
-// command resumes from the history.
+// command resumes from the history. Under `mpirun -np N` (N > 1) rank 0 runs the calibration and
+// ranks 1 .. N-1 compute its evaluations (cli/evaluation_pool.hpp).
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/problems.hpp"
 #include "calibration/calib/status.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/evaluation_pool.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 
@@ -27,28 +29,41 @@ struct CalibrateOptions {
   long max_evaluations = -1;    // -1: no limit
   std::optional<bool> progress; // not given: on for the lab model
   int cores = 0;                // 0: all
+  std::optional<int> threads_per_worker;
 };
 
-int run_calibrate(const CalibrateOptions& a, const Args& args) {
+std::string runs_folder(const CalibrateOptions& a, const calib::Study& study) {
+  return a.runs.empty() ? (std::filesystem::path("runs") / study.name).string() : a.runs;
+}
+
+calib::RunProgress run_progress(const CalibrateOptions& a, const calib::Study& study) {
+  return a.progress.value_or(study.model == "lab") ? calib::RunProgress::levels : calib::RunProgress::quiet;
+}
+
+int calibrate_with(const CalibrateOptions& a, const Args& args, const ModelSource& source) {
   namespace fs = std::filesystem;
   const calib::Study study = calib::load_study(a.study);
   calib::CalibrationOptions o;
-  o.runs_dir = a.runs.empty() ? (fs::path("runs") / study.name).string() : a.runs;
+  o.runs_dir = runs_folder(a, study);
   o.max_new_evaluations = a.max_evaluations;
   o.progress = a.progress.value_or(study.model == "lab");
   o.cores = a.cores;
+  o.pool = source.shape(threads_per_worker(a.threads_per_worker, study.threads));
   const std::string out = a.reports.empty() ? (fs::path("reports") / study.name).string() : a.reports;
-  const auto model = calib::make_model(study, o.runs_dir,
-                                       o.progress ? calib::RunProgress::levels : calib::RunProgress::quiet);
+  const auto model = source.model(calib::make_model(study, o.runs_dir, run_progress(a, study)));
   // A per-moisture parameter is one coordinate per moisture content: say the search's dimension too.
   std::size_t dimension = 0;
   for (const auto& p : calib::make_problems(study)) dimension = std::max(dimension, p.coordinates.size());
   const std::string search = study.joint()
                                  ? "one joint " + std::to_string(dimension) + "-D search"
                                  : "one " + std::to_string(dimension) + "-D search per moisture content";
-  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s) (%s); history %s\n",
+  const std::string pool = o.pool.workers > 0
+                               ? "; pool of " + std::to_string(o.pool.workers) + " worker(s) x " +
+                                     std::to_string(o.pool.threads_per_worker) + " thread(s)"
+                               : "";
+  std::printf("calibration %s: model %s, %zu moisture content(s), %zu free parameter(s) (%s); history %s%s\n",
               study.name.c_str(), model->name().c_str(), study.moisture.size(), study.free.size(),
-              search.c_str(), (fs::path(o.runs_dir) / "history.h5").string().c_str());
+              search.c_str(), (fs::path(o.runs_dir) / "history.h5").string().c_str(), pool.c_str());
   // A restart: say where it stands. A damaged history is not read here: calibrate moves it
   // aside and says so.
   const auto status = [&]() -> std::optional<nlohmann::json> {
@@ -95,6 +110,20 @@ int run_calibrate(const CalibrateOptions& a, const Args& args) {
   return plot_if_available(file, "calibrate");
 }
 
+int run_calibrate(const CalibrateOptions& a, const Args& args) {
+  return run_with_pool(
+      a.threads_per_worker,
+      [&] {
+        calib::Study study = calib::load_study(a.study);
+        WorkerSetup w;
+        w.threads = threads_per_worker(a.threads_per_worker, study.threads);
+        study.threads = w.threads; // not in a run folder's name: results do not depend on it
+        w.model = calib::make_model(study, runs_folder(a, study), run_progress(a, study));
+        return w;
+      },
+      [&](const ModelSource& source) { return calibrate_with(a, args, source); });
+}
+
 } // namespace
 
 Command add_calibrate(CLI::App& app) {
@@ -124,6 +153,7 @@ Command add_calibrate(CLI::App& app) {
       ->type_name("N")
       ->transform(integer_in(0, 4096))
       ->default_str("0 (all)");
+  add_pool_options(*sub, o->threads_per_worker);
   return {sub, [o](const Args& typed) { return run_calibrate(*o, typed); }};
 }
 

@@ -1,10 +1,13 @@
 // calidem map REPORT.json: surface energy against moisture content from a calibration report
 // (calibration/calib/map_fit.hpp); calidem predict --map FILE --mc M: the surface energy at M and,
-// with --simulate 1, the flow function the calibrated model predicts there (calib/predict.hpp).
+// with --simulate 1, the flow function the calibrated model predicts there (calib/predict.hpp),
+// under `mpirun -np N` computed by rank 1 (cli/evaluation_pool.hpp).
+#include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/map_fit.hpp"
 #include "calibration/calib/predict.hpp"
 #include "calibration/calib/study.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/evaluation_pool.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/provenance.hpp"
@@ -12,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 namespace calidem::cli {
 
@@ -50,9 +54,25 @@ struct PredictOptions {
   std::string sigma1; // kPa list; empty: those of the nearest calibrated moisture content
   std::string runs;   // empty: runs/<study>
   std::string output; // empty: standard output only
+  std::optional<int> threads_per_worker;
 };
 
-int run_predict(const PredictOptions& a, const Args& args) {
+/// The calibration report a map came from: `file` itself, or the one a map.json names.
+std::string report_of(const nlohmann::json& source, const std::string& file) {
+  if (source.value("format", std::string()) == "calidem-calibration-report") return file;
+  if (!source.contains("report") || !source["report"].is_string())
+    throw dem::InputError(file + ".report", "missing: --simulate needs the calibration report the map came "
+                                            "from (give the report itself as --map)");
+  return source["report"].get<std::string>();
+}
+
+std::string runs_folder(const PredictOptions& a, const nlohmann::json& report) {
+  return a.runs.empty()
+             ? (std::filesystem::path("runs") / report.value("study", std::string("study"))).string()
+             : a.runs;
+}
+
+int predict_with(const PredictOptions& a, const Args& args, const ModelSource& pool) {
   namespace fs = std::filesystem;
   const std::string& file = a.map;
   const auto source = calib::read_json_file(file);
@@ -73,25 +93,19 @@ int run_predict(const PredictOptions& a, const Args& args) {
                       {"extrapolated", p.extrapolated},
                       {"supported_mc_percent", {m.mc_min, m.mc_max}}};
   if (a.simulate) {
-    // The calibration the map came from: the report itself, or the one a map.json names.
-    std::string report_file = file;
-    if (source.value("format", std::string()) != "calidem-calibration-report") {
-      if (!source.contains("report") || !source["report"].is_string())
-        throw dem::InputError(file + ".report",
-                              "missing: --simulate needs the calibration report the map came "
-                              "from (give the report itself as --map)");
-      report_file = source["report"].get<std::string>();
-    }
+    const std::string report_file = report_of(source, file);
     const auto report = calib::read_json_file(report_file);
-    const std::string study = report.value("study", std::string("study"));
-    const std::string runs = a.runs.empty() ? (fs::path("runs") / study).string() : a.runs;
+    const std::string runs = runs_folder(a, report);
     std::vector<double> sigma_1; // Pa; the list was checked when parsed
     const auto kpa = a.sigma1.empty() ? std::vector<double>{} : number_list(a.sigma1).value();
     for (const double s : kpa) sigma_1.push_back(s * 1e3);
     std::printf("calidem predict: simulating MC %g %% (surface energy %.4g J/m^2) with the model of %s; run "
                 "folder under %s/evaluations\n",
                 mc, p.surface_energy, report_file.c_str(), runs.c_str());
-    const auto sim = calib::simulate_prediction(report, report_file, mc, p.surface_energy, sigma_1, runs);
+    const auto model = pool.model(
+        calib::make_model(calib::prediction_study(report, report_file), runs, calib::RunProgress::stages));
+    const auto sim =
+        calib::simulate_prediction(report, report_file, mc, p.surface_energy, sigma_1, runs, model.get());
     j["simulated"] = sim.to_json();
     j["report"] = report_file;
     j["model"] = report.value("model", std::string());
@@ -102,6 +116,22 @@ int run_predict(const PredictOptions& a, const Args& args) {
   if (!a.output.empty()) lab::output::write_json(a.output, j);
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
+}
+
+int run_predict(const PredictOptions& a, const Args& args) {
+  return run_with_pool(
+      a.threads_per_worker,
+      [&] {
+        // What --simulate evaluates (a worker gets requests only then).
+        const auto report = calib::read_json_file(report_of(calib::read_json_file(a.map), a.map));
+        calib::Study study = calib::prediction_study(report, a.map);
+        WorkerSetup w;
+        w.threads = threads_per_worker(a.threads_per_worker, study.threads);
+        study.threads = w.threads; // not in a run folder's name: results do not depend on it
+        w.model = calib::make_model(study, runs_folder(a, report), calib::RunProgress::stages);
+        return w;
+      },
+      [&](const ModelSource& pool) { return predict_with(a, args, pool); });
 }
 
 } // namespace
@@ -152,6 +182,7 @@ Command add_predict(CLI::App& app) {
       ->type_name("FILE")
       ->check(output_file_path())
       ->default_str("standard output only");
+  add_pool_options(*sub, o->threads_per_worker);
   return {sub, [o](const Args& typed) { return run_predict(*o, typed); }};
 }
 

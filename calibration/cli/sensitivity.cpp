@@ -1,11 +1,13 @@
 // calidem sensitivity STUDY.json: Morris elementary effects and Latin hypercube / Spearman rank
 // correlations of model outputs to contact parameters (calibration/calib/sensitivity_study.hpp);
-// writes reports/<study>/sensitivity.json.
+// writes reports/<study>/sensitivity.json. Under `mpirun -np N` (N > 1) ranks 1 .. N-1 compute the
+// design points (cli/evaluation_pool.hpp).
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/runs_lock.hpp"
 #include "calibration/calib/sensitivity_study.hpp"
 #include "calibration/calib/standin_model.hpp"
 #include "calibration/cli/commands.hpp"
+#include "calibration/cli/evaluation_pool.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 
@@ -24,26 +26,38 @@ struct SensitivityOptions {
   std::string reports;          // empty: reports/<study>
   int cores = 0;                // 0: all
   std::optional<bool> progress; // not given: on for the lab model
+  std::optional<int> threads_per_worker;
 };
 
-int run_sensitivity(const SensitivityOptions& a, const Args& args) {
+std::string runs_folder(const SensitivityOptions& a, const calib::SensitivityStudy& s) {
+  return a.runs.empty() ? (std::filesystem::path("runs") / s.name).string() : a.runs;
+}
+
+/// The study's model; the lab model's runs in `runs`/evaluations.
+std::unique_ptr<calib::Model> study_model(const calib::SensitivityStudy& s, const std::string& runs,
+                                          bool progress) {
+  if (s.model == "standin") return std::make_unique<calib::StandinModel>(s.standin_noise, s.standin_delay_s);
+  return std::make_unique<calib::LabTestModel>(
+      s.fidelity, s.test_spec, s.threads, (std::filesystem::path(runs) / "evaluations").string(),
+      s.file + ".test_spec", progress ? calib::RunProgress::levels : calib::RunProgress::quiet,
+      calib::store_in(runs));
+}
+
+int sensitivity_with(const SensitivityOptions& a, const Args& args, const ModelSource& source) {
   namespace fs = std::filesystem;
   const std::string& file = a.study;
   const auto s = calib::parse_sensitivity_study(calib::read_json_file(file), file);
   // Lab runs last minutes each: by default a line per design point and per finished EPT level.
   const bool progress = a.progress.value_or(s.model == "lab");
-  std::unique_ptr<calib::Model> model;
-  const std::string runs = a.runs.empty() ? (fs::path("runs") / s.name).string() : a.runs;
+  const std::string runs = runs_folder(a, s);
   std::optional<calib::RunsLock> writer; // the stand-in writes no run folder
-  if (s.model == "standin") {
-    model = std::make_unique<calib::StandinModel>(s.standin_noise);
-  } else {
-    writer.emplace(runs, command_line("sensitivity", args));
-    model = std::make_unique<calib::LabTestModel>(
-        s.fidelity, s.test_spec, s.threads, (fs::path(runs) / "evaluations").string(), file + ".test_spec",
-        progress ? calib::RunProgress::levels : calib::RunProgress::quiet, calib::store_in(runs));
-  }
-  auto r = calib::run_sensitivity(s, *model, a.cores, progress);
+  if (s.model != "standin") writer.emplace(runs, command_line("sensitivity", args));
+  const auto model = source.model(study_model(s, runs, progress));
+  const calib::PoolShape pool = source.shape(threads_per_worker(a.threads_per_worker, s.threads));
+  if (pool.workers > 0)
+    std::printf("sensitivity %s: pool of %d worker(s) x %d thread(s)\n", s.name.c_str(), pool.workers,
+                pool.threads_per_worker);
+  auto r = calib::run_sensitivity(s, *model, a.cores, progress, pool);
   r["command"] = command_line("sensitivity", args);
   const std::string out = a.reports.empty() ? (fs::path("reports") / s.name).string() : a.reports;
   fs::create_directories(out);
@@ -58,6 +72,20 @@ int run_sensitivity(const SensitivityOptions& a, const Args& args) {
       std::printf("\n");
     }
   return plot_if_available(f, "sensitivity");
+}
+
+int run_sensitivity(const SensitivityOptions& a, const Args& args) {
+  return run_with_pool(
+      a.threads_per_worker,
+      [&] {
+        auto s = calib::parse_sensitivity_study(calib::read_json_file(a.study), a.study);
+        WorkerSetup w;
+        w.threads = threads_per_worker(a.threads_per_worker, s.threads);
+        s.threads = w.threads; // not in a run folder's name: results do not depend on it
+        w.model = study_model(s, runs_folder(a, s), a.progress.value_or(s.model == "lab"));
+        return w;
+      },
+      [&](const ModelSource& source) { return sensitivity_with(a, args, source); });
 }
 
 } // namespace
@@ -84,6 +112,7 @@ Command add_sensitivity(CLI::App& app) {
       ->type_name("0|1")
       ->check(zero_or_one())
       ->default_str("1 for the lab model, 0 for the stand-in");
+  add_pool_options(*sub, o->threads_per_worker);
   return {sub, [o](const Args& typed) { return run_sensitivity(*o, typed); }};
 }
 
