@@ -183,6 +183,57 @@ TEST_CASE("independent problems run at once and give the same result as one afte
   CHECK(r.report["moisture"] == serial.report["moisture"]);
 }
 
+TEST_CASE(
+    "with an MPI pool the workers are the plans' cores, the report names the pool, the result is the same") {
+  // As the pool's model on rank 0 is: it holds no core token itself; counts the evaluations in flight.
+  class PoolLike : public calib::Model {
+  public:
+    calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
+      const int now = ++in_flight;
+      int seen = most.load();
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      --in_flight;
+      return inner.evaluate(in, seed);
+    }
+    std::string name() const override { return inner.name(); }
+    bool takes_core_itself() const override { return true; }
+    mutable std::atomic<int> in_flight{0}, most{0};
+    calib::StandinModel inner;
+  };
+  test::TempDir dir;
+  const test::TruePoint truth;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
+  j["parameters"] = json::array({j["parameters"][0]}); // surface energy only: one problem per MC
+  j["fixed"]["sliding_friction"] = truth.sliding_friction;
+  j["fixed"]["k1"] = truth.k1;
+  j["threads"] = 4; // a study's DEM threads are the workers' business, not rank 0's plan
+  j["search"] = {{"global", {{"algorithm", "DIRECT_L"}, {"max_evaluations", 12}}},
+                 {"local", {{"algorithm", "SBPLX"}, {"max_evaluations", 10}, {"initial_step", 0.05}}}};
+  const auto study = study_of(j, dir);
+  const PoolLike alone, one_worker, three_workers;
+  const auto serial = calib::calibrate(study, alone, {dir.path("serial"), -1, false, 1});
+  // --cores 1 is left to the local runs: with a pool, its workers decide.
+  const auto pool1 = calib::calibrate(study, one_worker, {dir.path("pool1"), -1, false, 1, {1, 4}});
+  const auto pool3 = calib::calibrate(study, three_workers, {dir.path("pool3"), -1, false, 1, {3, 4}});
+  REQUIRE(serial.complete);
+  REQUIRE(pool1.complete);
+  REQUIRE(pool3.complete);
+  CHECK(alone.most.load() == 1);
+  CHECK(one_worker.most.load() == 1);
+  CHECK(three_workers.most.load() == 2); // two problems: no more at once than there are
+  CHECK_FALSE(serial.report["concurrency"].contains("pool"));
+  CHECK(pool3.report["concurrency"]["pool"] == json{{"workers", 3}, {"threads_per_worker", 4}});
+  CHECK(pool3.report["concurrency"]["problems_at_once"] == 2);
+  CHECK(pool3.report["concurrency"]["dem_threads_each"] == 1);
+  for (const auto* r : {&pool1, &pool3}) {
+    CHECK(r->report["moisture"] == serial.report["moisture"]);
+    CHECK(r->report["misfit"] == serial.report["misfit"]);
+    CHECK(r->report["evaluations"] == serial.report["evaluations"]);
+  }
+}
+
 TEST_CASE("a local stage after a global one searches its full budget of new points") {
   // NLopt starts Sbplx at the global stage's best point, which is read back, not counted.
   test::TempDir dir;

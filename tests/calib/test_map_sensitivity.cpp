@@ -166,6 +166,14 @@ TEST_CASE("a sensitivity study evaluates its design points at once with the same
   CHECK(two["morris"] == one["morris"]);
   CHECK(two["lhs"] == one["lhs"]);
   CHECK(one["morris"]["evaluations"] == 4 * (3 + 1));
+  // With an MPI pool its workers are the cores (one evaluation each), whatever --cores says.
+  const auto pooled = run_sensitivity(s, model, 1, false, PoolShape{3, 2});
+  CHECK(pooled["concurrency"]["points_at_once"] == 3);
+  CHECK(pooled["concurrency"]["dem_threads_each"] == 1);
+  CHECK(pooled["concurrency"]["pool"] == nlohmann::json{{"workers", 3}, {"threads_per_worker", 2}});
+  CHECK_FALSE(one["concurrency"].contains("pool"));
+  CHECK(pooled["morris"] == one["morris"]);
+  CHECK(pooled["lhs"] == one["lhs"]);
 }
 
 namespace {

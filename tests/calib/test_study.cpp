@@ -53,6 +53,21 @@ TEST_CASE("a valid study parses: moisture targets, bulk density and K0 sources, 
   CHECK(*n.moisture[1].k0_mc == 0.2);
 }
 
+TEST_CASE("the stand-in's delay: seconds per evaluation in [0, 3600], default 0") {
+  json j = base_study();
+  CHECK(calib::parse_study(j, "study.json").standin_delay_s == 0);
+  j["standin"] = {{"delay_s", 2.5}};
+  CHECK(calib::parse_study(j, "study.json").standin_delay_s == 2.5);
+  for (const double bad : {-1.0, 3600.5}) {
+    j["standin"] = {{"delay_s", bad}};
+    CHECK(error_where(j) == "study.json.standin.delay_s");
+  }
+  j["standin"] = {{"delay_s", "2"}};
+  CHECK(error_where(j) == "study.json.standin.delay_s");
+  j["standin"] = {{"delay", 2}};
+  CHECK(error_where(j).find("study.json.standin") == 0);
+}
+
 TEST_CASE("bad study files fail with InputError naming the field") {
   json j = base_study();
   SUBCASE("unknown parameter") {

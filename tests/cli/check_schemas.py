@@ -104,6 +104,7 @@ if calidem:  # what the program writes now, from the test data (stand-in models:
 
 failed = 0
 valid = {}  # format -> a file of it that validates
+with_concurrency = {}  # format -> a valid file of it that says how it shared the cores
 for path in files:
     rel = os.path.relpath(path, source) if path.startswith(source) else path
     with open(path) as f:
@@ -119,6 +120,8 @@ for path in files:
     failed += bool(errors)
     if not errors:
         valid.setdefault(name, doc)
+        if "concurrency" in doc:
+            with_concurrency.setdefault(name, doc)
     print(f"{rel}: {name}: {'ok' if not errors else f'{len(errors)} error(s)'}")
 
 missing = sorted(set(validators) - set(valid))
@@ -147,10 +150,37 @@ broken = [
     ("calidem-ept-summary", "mistyped", ["flow_function"], "r2", [0.99]),
     ("calidem-ept-summary", "unknown key", ["levels", 0], "sigma_u_Pa", 2719.3),
 ]
-for name, what, at, key, change in broken:
-    if name not in valid:
+# Variants of a valid file that must validate: what only some runs write.
+pool = {"workers": 2, "threads_per_worker": 1}  # the MPI evaluation pool (mpirun), when one ran
+accepted = [
+    ("calidem-calibration-report", "an MPI pool", ["concurrency"], "pool", pool),
+    ("calidem-sensitivity-report", "an MPI pool", ["concurrency"], "pool", pool),
+]
+for name, what, at, key, change in accepted:
+    if name not in with_concurrency:
+        print(f"{name}: no valid file with a concurrency object to check {what} on")
+        failed += 1
         continue
-    doc = copy.deepcopy(valid[name])
+    doc = copy.deepcopy(with_concurrency[name])
+    obj = doc
+    for p in at:
+        obj = obj[p]
+    obj[key] = change
+    errors = errors_of(name, doc)
+    for e in errors[:5]:
+        print(f"{name} with {what}: {where(e)}: {e.message[:300]}")
+    failed += bool(errors)
+    print(f"{name} with {what}: {'accepted' if not errors else 'rejected'}")
+broken_pool = [
+    ("calidem-calibration-report", "pool with an unknown key", ["concurrency"], "pool", dict(pool, ranks=3)),
+    ("calidem-sensitivity-report", "pool of no workers", ["concurrency"], "pool", dict(pool, workers=0)),
+]
+
+for name, what, at, key, change in broken + broken_pool:
+    source_doc = (with_concurrency if at[:1] == ["concurrency"] else valid).get(name)
+    if source_doc is None:
+        continue
+    doc = copy.deepcopy(source_doc)
     obj = doc
     for p in at:
         obj = obj[p]
@@ -172,4 +202,5 @@ for name, what, at, key, change in broken:
 
 if failed:
     sys.exit(f"{failed} failure(s)")
-print(f"{len(files)} files valid against {len(validators)} schemas; {len(broken)} broken copies rejected")
+print(f"{len(files)} files valid against {len(validators)} schemas; {len(accepted)} variants accepted, "
+      f"{len(broken) + len(broken_pool)} broken copies rejected")
