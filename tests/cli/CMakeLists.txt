@@ -81,6 +81,19 @@ cli_test(calibrate-argument-count ARGS calibrate a.json b.json RC 2
 cli_test(calibrate-max-evaluations-negative ARGS calibrate a.json --max-evaluations -5 RC 2
          ERR "--max-evaluations: expected an integer in [0, 1000000000], got '-5'")
 cli_test(calibrate-progress-word ARGS calibrate a.json --progress yes RC 2 ERR "--progress: expected 0 or 1, got 'yes'")
+# --threads-per-worker (the MPI pool's, cli/evaluation_pool.hpp): range-checked in every build; a
+# plain run of a build with MPI says it is unused, one without MPI refuses it (before the study).
+cli_test(calibrate-threads-per-worker-zero ARGS calibrate a.json --threads-per-worker 0 RC 2
+         ERR "--threads-per-worker: expected an integer in [1, 4096], got '0'")
+if(CALIDEM_HAVE_MPI)
+  cli_test(predict-threads-per-worker-alone
+           ARGS predict --map ${CLI_DIR}/data/plot_map/map.json --mc 3 --extrapolate 1 --threads-per-worker 2
+           ERR "calidem: --threads-per-worker: no evaluation pool (not under mpirun with two or more ranks); ignored")
+else()
+  cli_test(predict-threads-per-worker-alone
+           ARGS predict --map ${CLI_DIR}/data/plot_map/map.json --mc 3 --extrapolate 1 --threads-per-worker 2 RC 2
+           ERR "calidem predict: input error: --threads-per-worker: this calidem was built without MPI")
+endif()
 cli_test(ept-quiet-value ARGS ept a.json --quiet 2 RC 2 ERR "calidem ept: input error: --quiet: expected 0 or 1, got '2'")
 cli_test(predict-missing-map ARGS predict --mc 3 RC 2 ERR "calidem predict: input error: --map: required")
 cli_test(predict-form ARGS predict --map m.json --mc 3 --form cubic RC 2
