@@ -17,6 +17,7 @@ nav:
   - Physics: physics.md
   - Virtual lab tests: lab-tests.md
   - Calibration: calibration.md
+  - Cluster: cluster.md
   - Results: results.md
   - Results index: results-index.md
   - Figures: figures.md

@@ -16,6 +16,14 @@ set(mpirun "${MPIEXEC_EXECUTABLE}")
 if(NOT mpirun)
   set(mpirun mpirun) # not found at configure time: the tests fail, naming it
 endif()
+# The dispatcher itself: answers, failure kinds, identical requests computed once.
+add_executable(calidem_pool_dispatch pool_dispatch.cpp)
+target_link_libraries(calidem_pool_dispatch PRIVATE calidem_pool calidem_warnings)
+add_test(NAME mpi:pool-dispatch
+         COMMAND sh -c "rm -rf '${CMAKE_CURRENT_BINARY_DIR}/work/dispatch' && mkdir -p '${CMAKE_CURRENT_BINARY_DIR}/work/dispatch' && exec '${mpirun}' --oversubscribe -np 3 '$<TARGET_FILE:calidem_pool_dispatch>' '${CMAKE_CURRENT_BINARY_DIR}/work/dispatch'")
+set_tests_properties(mpi:pool-dispatch PROPERTIES LABELS mpi TIMEOUT 120 RUN_SERIAL TRUE
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 foreach(t calibrate sensitivity kill-worker worker-error)
   add_test(NAME mpi:pool-${t}
