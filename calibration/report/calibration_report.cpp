@@ -140,6 +140,9 @@ json to_json(const CalibrationReport& r) {
       {"moisture", moisture},
       {"study_source", r.study_source},
   };
+  if (r.concurrency.pool)
+    j["concurrency"]["pool"] = {{"workers", r.concurrency.pool->workers},
+                                {"threads_per_worker", r.concurrency.pool->threads_per_worker}};
   if (r.command) j["command"] = *r.command;
   return j;
 }

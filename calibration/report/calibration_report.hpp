@@ -22,11 +22,18 @@ struct FileDigest {
   std::string sha256; // hex
 };
 
+/// An MPI evaluation pool (calibration/pool/): worker ranks and the OpenMP threads of each.
+struct PoolUsed {
+  int workers = 0;
+  int threads_per_worker = 1;
+};
+
 /// How the evaluations shared the machine.
 struct ConcurrencyUsed {
   int problems_at_once = 1;
   int moisture_contents_at_once = 1;
   int dem_threads_each = 1;
+  std::optional<PoolUsed> pool; // when a pool computed them
 };
 
 /// A search stage of a problem (global, local).
