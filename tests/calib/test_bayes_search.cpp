@@ -9,6 +9,7 @@
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/history.hpp"
 #include "calibration/calib/status.hpp"
+#include "calibration/lab/provenance.hpp"
 #include "calibration/report/calibration_report.hpp"
 #include "dem/input_error.hpp"
 #include "dem/random.hpp"
@@ -313,6 +314,7 @@ TEST_CASE("twin test: the posterior's 95 % intervals cover the true parameters")
         {"format", "calidem-twin-coverage"},
         {"format_version", 1},
         {"command", "scripts/twin_test.sh (CALIDEM_TWIN_SETS=" + std::to_string(sets) + ")"},
+        {"provenance", calidem::lab::provenance()}, // the commit the test binary was built from
         {"study", "one moisture content (1 %) of tests/calib/calib_fixtures.hpp's synthetic study, Bayesian "
                   "search of 60 evaluations, seed = set + 1; data noise seed 1000 + set"},
         {"sets", sets},
