@@ -292,7 +292,8 @@ TEST_CASE("twin test: the posterior's 95 % intervals cover the true parameters")
     const json ps = rj(r)["problems"][0]["posterior"]["parameters"];
     // The predictive flow function (the stand-in at posterior draws) follows the lab points to
     // within a few of their 0.2 kPa.
-    for (const auto& b : rj(r)["problems"][0]["posterior"]["predictive"])
+    const json predictive = rj(r)["problems"][0]["posterior"]["predictive"]; // held, not a temporary's part
+    for (const auto& b : predictive)
       if (b["kind"] == "flow_function")
         for (std::size_t l = 0; l < b["lab_kPa"].size(); ++l)
           CHECK(std::abs(b["median_kPa"][l].get<double>() - b["lab_kPa"][l][1].get<double>()) < 0.8);

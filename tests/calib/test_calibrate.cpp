@@ -249,7 +249,8 @@ TEST_CASE("a local stage after a global one searches its full budget of new poin
   const calib::StandinModel model;
   const auto r = calib::calibrate(study_of(j, dir), model, {dir.path("runs"), -1, false, 1});
   REQUIRE(r.complete);
-  for (const auto& problem : report::to_json(r.report)["problems"]) {
+  const json written = report::to_json(r.report); // held: a range over a temporary's part dangles
+  for (const auto& problem : written["problems"]) {
     const auto& stages = problem["stages"];
     REQUIRE(stages.size() == 2);
     CHECK(stages[0]["evaluations"] == 8);
@@ -258,8 +259,8 @@ TEST_CASE("a local stage after a global one searches its full budget of new poin
   // Without a global stage the start point is new and counts.
   j["search"]["global"] = {{"algorithm", "none"}, {"max_evaluations", 0}};
   const auto alone = calib::calibrate(study_of(j, dir), model, {dir.path("alone"), -1, false, 1});
-  for (const auto& problem : report::to_json(alone.report)["problems"])
-    CHECK(problem["stages"][0]["evaluations"] == 6);
+  const json written_alone = report::to_json(alone.report);
+  for (const auto& problem : written_alone["problems"]) CHECK(problem["stages"][0]["evaluations"] == 6);
 }
 
 TEST_CASE("plan_concurrency: workers and DEM threads for the cores") {

@@ -107,7 +107,8 @@ TEST_CASE("eepa_rules reach the contact law, and a spec at the seed's rules reco
       nlohmann::json::parse(
           R"({"eepa_rules": {"capped_minimum": "half_plastic_overlap", "wall_adhesion": false}})"),
       "t.json");
-  const auto& law = std::get<dem::EepaLaw>(contact_model(peer.scaled().contact).law);
+  const dem::ContactModel model = contact_model(peer.scaled().contact);
+  const auto& law = std::get<dem::EepaLaw>(model.law);
   CHECK(law.normal.model.params().rules.capped_minimum ==
         dem::EepaRules::CappedMinimum::half_plastic_overlap);
   CHECK_FALSE(law.normal.model.params().rules.wall_adhesion);
