@@ -47,6 +47,23 @@ constexpr std::array<std::pair<EepaRules::Reload, std::string_view>, 2> reload_n
     {EepaRules::Reload::from_max_overlap, "from_max_overlap"},
     {EepaRules::Reload::from_adhesive_branch, "from_adhesive_branch"},
 }};
+/// The rule `j` names among `names`; an InputError naming `where` and `allowed` otherwise.
+template <class Rule, std::size_t N>
+Rule rule_named(const nlohmann::json& j, const std::array<std::pair<Rule, std::string_view>, N>& names,
+                const std::string& where, const char* allowed) {
+  if (j.is_string())
+    for (const auto& [rule, name] : names)
+      if (j.get<std::string>() == name) return rule;
+  throw InputError(where, std::string("must be ") + allowed + ", got " + j.dump());
+}
+
+template <class Rule, std::size_t N>
+std::string name_of(Rule r, const std::array<std::pair<Rule, std::string_view>, N>& names) {
+  for (const auto& [rule, name] : names)
+    if (rule == r) return std::string(name);
+  return "unknown";
+}
+
 } // namespace
 
 EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path) {
@@ -55,29 +72,12 @@ EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string where = path + "." + it.key();
     if (it.key() == "capped_minimum") {
-      const std::string v = it->is_string() ? it->get<std::string>() : "";
-      bool found = false;
-      for (const auto& [rule, name] : capped_minimum_names)
-        if (v == name) {
-          r.capped_minimum = rule;
-          found = true;
-        }
-      if (!found)
-        throw InputError(where, "must be \"on_unloading_branch\" (dmin^n = dp^n / 2, the seed's) or "
-                                "\"half_plastic_overlap\" (dmin = dp / 2, LIGGGHTS's), got " +
-                                    it->dump());
+      r.capped_minimum = rule_named(*it, capped_minimum_names, where,
+                                    "\"on_unloading_branch\" (dmin^n = dp^n / 2, the seed's) or "
+                                    "\"half_plastic_overlap\" (dmin = dp / 2, LIGGGHTS's)");
     } else if (it.key() == "reload") {
-      const std::string v = it->is_string() ? it->get<std::string>() : "";
-      bool found = false;
-      for (const auto& [rule, name] : reload_names)
-        if (v == name) {
-          r.reload = rule;
-          found = true;
-        }
-      if (!found)
-        throw InputError(where, "must be \"from_max_overlap\" (the seed's) or \"from_adhesive_branch\" "
-                                "(LIGGGHTS's), got " +
-                                    it->dump());
+      r.reload = rule_named(*it, reload_names, where,
+                            "\"from_max_overlap\" (the seed's) or \"from_adhesive_branch\" (LIGGGHTS's)");
     } else if (it.key() == "wall_adhesion") {
       if (!it->is_boolean()) throw InputError(where, "must be true or false, got " + it->dump());
       r.wall_adhesion = it->get<bool>();
@@ -89,14 +89,8 @@ EepaRules parse_eepa_rules(const nlohmann::json& j, const std::string& path) {
 }
 
 nlohmann::json to_json(const EepaRules& r) {
-  std::string_view name;
-  for (const auto& [rule, n] : capped_minimum_names)
-    if (rule == r.capped_minimum) name = n;
-  std::string_view reload;
-  for (const auto& [rule, n] : reload_names)
-    if (rule == r.reload) reload = n;
-  return {{"capped_minimum", std::string(name)},
-          {"reload", std::string(reload)},
+  return {{"capped_minimum", name_of(r.capped_minimum, capped_minimum_names)},
+          {"reload", name_of(r.reload, reload_names)},
           {"wall_adhesion", r.wall_adhesion}};
 }
 
