@@ -41,6 +41,16 @@ double number_in(const json& j, const std::string& where, double lo, double hi) 
   return v;
 }
 
+/// {"flow_function", "bulk_density", "k0"}: one number per kind of data, each in [0, hi],
+/// `fallback` where absent (weights, model discrepancies).
+template <class PerKind>
+void per_kind(const json& j, const std::string& at, double fallback, double hi, PerKind& out) {
+  check_keys(j, at, {"flow_function", "bulk_density", "k0"});
+  out.flow_function = number_in(j.value("flow_function", json(fallback)), at + ".flow_function", 0, hi);
+  out.bulk_density = number_in(j.value("bulk_density", json(fallback)), at + ".bulk_density", 0, hi);
+  out.k0 = number_in(j.value("k0", json(fallback)), at + ".k0", 0, hi);
+}
+
 /// A study's bound or fixed value: inside the parameter's physical range (its descriptor's).
 double physical(const Parameter& p, const json& j, const std::string& where) {
   const double v = number(j, where);
@@ -130,12 +140,7 @@ BayesSettings parse_bayes(const json& j, const std::string& at, std::uint64_t st
     b.seed = j["seed"].get<std::uint64_t>();
   }
   if (j.contains("discrepancy")) {
-    const std::string d = at + ".discrepancy";
-    check_keys(j["discrepancy"], d, {"flow_function", "bulk_density", "k0"});
-    const json& e = j["discrepancy"];
-    b.discrepancy.flow_function = number_in(e.value("flow_function", json(0.0)), d + ".flow_function", 0, 10);
-    b.discrepancy.bulk_density = number_in(e.value("bulk_density", json(0.0)), d + ".bulk_density", 0, 10);
-    b.discrepancy.k0 = number_in(e.value("k0", json(0.0)), d + ".k0", 0, 10);
+    per_kind(j["discrepancy"], at + ".discrepancy", 0.0, 10, b.discrepancy);
   }
   if (j.contains("posterior")) {
     const std::string p = at + ".posterior";
@@ -342,12 +347,7 @@ Study parse_study(const json& j, const std::string& file) {
     throw InputError(file + ".measurements",
                      "must include flow_function (it sets the consolidation stresses)");
   if (j.contains("weights")) {
-    const std::string at = file + ".weights";
-    check_keys(j["weights"], at, {"flow_function", "bulk_density", "k0"});
-    const json& w = j["weights"];
-    s.weights.flow_function = number_in(w.value("flow_function", json(1.0)), at + ".flow_function", 0, 1e6);
-    s.weights.bulk_density = number_in(w.value("bulk_density", json(1.0)), at + ".bulk_density", 0, 1e6);
-    s.weights.k0 = number_in(w.value("k0", json(1.0)), at + ".k0", 0, 1e6);
+    per_kind(j["weights"], file + ".weights", 1.0, 1e6, s.weights);
   }
   if (j.contains("uncertainty")) {
     const std::string at = file + ".uncertainty";

@@ -54,6 +54,29 @@ private:
   calib::StandinModel inner_;
 };
 
+/// The stand-in, counting the evaluations in flight; each sleeps a little so that overlapping
+/// ones meet. `holds_no_core`: as the MPI pool's model on rank 0, it takes no core token itself.
+class OverlapCounting : public calib::Model {
+public:
+  explicit OverlapCounting(bool holds_no_core = false) : holds_no_core_(holds_no_core) {}
+  calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
+    const int now = ++in_flight;
+    int seen = most.load();
+    while (now > seen && !most.compare_exchange_weak(seen, now)) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    --in_flight;
+    return inner.evaluate(in, seed);
+  }
+  std::string name() const override { return holds_no_core_ ? inner.name() : "overlap-counting stand-in"; }
+  bool takes_core_itself() const override { return holds_no_core_; }
+  mutable std::atomic<int> in_flight{0}, most{0};
+  calib::StandinModel inner;
+
+private:
+  bool holds_no_core_;
+};
+
 } // namespace
 
 TEST_CASE("identifiability: synthetic stand-in data are recovered within 5 % from another start") {
@@ -131,22 +154,6 @@ TEST_CASE("a local search starts each moisture content at its own start") {
 }
 
 TEST_CASE("independent problems run at once and give the same result as one after another") {
-  // Counts the evaluations in flight; each sleeps a little so that overlapping ones meet.
-  class Overlap : public calib::Model {
-  public:
-    calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
-      const int now = ++in_flight;
-      int seen = most.load();
-      while (now > seen && !most.compare_exchange_weak(seen, now)) {
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      --in_flight;
-      return inner.evaluate(in, seed);
-    }
-    std::string name() const override { return "overlap-counting stand-in"; }
-    mutable std::atomic<int> in_flight{0}, most{0};
-    calib::StandinModel inner;
-  };
   test::TempDir dir;
   const test::TruePoint truth;
   json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
@@ -157,7 +164,7 @@ TEST_CASE("independent problems run at once and give the same result as one afte
                  {"local", {{"algorithm", "SBPLX"}, {"max_evaluations", 10}, {"initial_step", 0.05}}}};
   j["replicates"] = 2;
   const auto study = study_of(j, dir);
-  const Overlap one, two;
+  const OverlapCounting one, two;
   const auto serial = calib::calibrate(study, one, {dir.path("serial"), -1, false, 1});
   const auto parallel = calib::calibrate(study, two, {dir.path("parallel"), -1, false, 2});
   REQUIRE(serial.complete);
@@ -185,23 +192,6 @@ TEST_CASE("independent problems run at once and give the same result as one afte
 
 TEST_CASE(
     "with an MPI pool the workers are the plans' cores, the report names the pool, the result is the same") {
-  // As the pool's model on rank 0 is: it holds no core token itself; counts the evaluations in flight.
-  class PoolLike : public calib::Model {
-  public:
-    calib::ModelOutputs evaluate(const calib::ModelInput& in, std::uint64_t seed) const override {
-      const int now = ++in_flight;
-      int seen = most.load();
-      while (now > seen && !most.compare_exchange_weak(seen, now)) {
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      --in_flight;
-      return inner.evaluate(in, seed);
-    }
-    std::string name() const override { return inner.name(); }
-    bool takes_core_itself() const override { return true; }
-    mutable std::atomic<int> in_flight{0}, most{0};
-    calib::StandinModel inner;
-  };
   test::TempDir dir;
   const test::TruePoint truth;
   json j = test::synthetic_study(test::write_synthetic_data(dir, truth));
@@ -212,7 +202,7 @@ TEST_CASE(
   j["search"] = {{"global", {{"algorithm", "DIRECT_L"}, {"max_evaluations", 12}}},
                  {"local", {{"algorithm", "SBPLX"}, {"max_evaluations", 10}, {"initial_step", 0.05}}}};
   const auto study = study_of(j, dir);
-  const PoolLike alone, one_worker, three_workers;
+  const OverlapCounting alone(true), one_worker(true), three_workers(true);
   const auto serial = calib::calibrate(study, alone, {dir.path("serial"), -1, false, 1});
   // --cores 1 is left to the local runs: with a pool, its workers decide.
   const auto pool1 = calib::calibrate(study, one_worker, {dir.path("pool1"), -1, false, 1, {1, 4}});
