@@ -226,11 +226,10 @@ BayesSearchResult run_bayes_search(const Study& s, const Problem& p, BatchEvalua
   const long max_n = b.max_evaluations;
   BayesSearchResult result;
   result.warm_start_evaluations = static_cast<long>(warm.size());
-  result.initial_design =
-      static_cast<int>(std::min<long>(b.initial_design > 0 ? b.initial_design : 2 * d + 2, max_n));
+  result.initial_design = static_cast<int>(std::min<long>(b.initial_design.value_or(2 * d + 2), max_n));
   // A warm start that already holds successful evaluations still gets its own design: the
   // warm points may cover another part of the box.
-  {
+  if (result.initial_design > 0) {
     std::vector<Proposal> design;
     for (auto& x : latin_hypercube(result.initial_design, d, b.seed))
       design.push_back({x, Stage::initial, s.seed});

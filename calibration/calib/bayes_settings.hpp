@@ -8,6 +8,7 @@
 #include "calibration/search/kernel.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,9 @@ struct PosteriorSettings {
 };
 
 struct BayesSettings {
-  int initial_design = 0;  // points of the initial Latin hypercube; 0: 2 d + 2
+  // Points of the initial Latin hypercube; unset: 2 d + 2. Zero is allowed: a warm start of a
+  // local search (the points of an earlier fit) may be all the design a small budget affords.
+  std::optional<int> initial_design;
   int batch_size = 4;      // q: points proposed (and evaluated at once) per round
   int max_evaluations = 0; // initial design + rounds, replicate seeds included, per problem
   search::Kernel kernel = search::Kernel::matern52;

@@ -114,7 +114,7 @@ BayesSettings parse_bayes(const json& j, const std::string& at, std::uint64_t st
                      "missing required field (evaluations per problem: initial design, rounds and "
                      "replicate seeds)");
   b.max_evaluations = integer_in(j["max_evaluations"], at + ".max_evaluations", 1, 1000000);
-  if (b.initial_design > b.max_evaluations)
+  if (b.initial_design && *b.initial_design > b.max_evaluations)
     throw InputError(at + ".initial_design",
                      "must be <= max_evaluations (" + std::to_string(b.max_evaluations) + ")");
   const std::string kernel = string_of(j.value("kernel", json("matern52")), at + ".kernel");
