@@ -242,8 +242,10 @@ public:
         }
         const double dist = std::sqrt(dist2);
         const Vec3 normal = d / dist;
-        const ContactGeometry g{reach - dist, s.radius[i], s.radius[j], effective(s.radius[i], s.radius[j]),
-                                effective(s.body_mass[i], s.body_mass[j])};
+        const double m_i = s.body_mass[i], m_j = s.body_mass[j]; // kg
+        const ContactGeometry g{
+            reach - dist,        s.radius[i], s.radius[j], effective(s.radius[i], s.radius[j]),
+            effective(m_i, m_j), m_i,         m_j};
         // The contact point is mid-overlap on the line of centres: arm_1 n from centre i and
         // -arm_2 n from centre j, so omega_i x (arm_1 n) - omega_j x (-arm_2 n) and the two
         // torques each take one cross product with n.
@@ -292,7 +294,8 @@ public:
           }
           continue;
         }
-        const ContactGeometry g{c.overlap, s.radius[i], wall_radius, s.radius[i], s.body_mass[i]};
+        const ContactGeometry g{c.overlap,      s.radius[i],    wall_radius, s.radius[i],
+                                s.body_mass[i], s.body_mass[i], wall_mass};
         const double arm = s.radius[i] - 0.5 * c.overlap; // m, centre -> contact point along the normal
         const Vec3 v_rel = s.velocity[i] + arm * s.omega[i].cross(c.normal) - wall.velocity;
         const auto r = law_.evaluate(g, c.normal, v_rel, s.omega[i], wall.friction, dt, wall_history_[w][i]);

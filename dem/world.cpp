@@ -213,8 +213,8 @@ TimeStepCheck World::check_time_step(double relative_overlap) const {
   if (templates_.empty()) return {0, 0, 0, 0, 0};
   const double overlap = relative_overlap * r_min;
   const double m_pair = 0.5 * m_min;
-  const ContactGeometry pair{overlap, r_min, r_min, 0.5 * r_min, m_pair};
-  const ContactGeometry with_wall{overlap, r_min, wall_radius, r_min, m_min};
+  const ContactGeometry pair{overlap, r_min, r_min, 0.5 * r_min, m_pair, m_min, m_min};
+  const ContactGeometry with_wall{overlap, r_min, wall_radius, r_min, m_min, m_min, wall_mass};
   // Take the softer-mass, stiffer-spring combination of the two (the smaller sqrt(m/k)).
   const double k_pair = engine_->max_stiffness(pair), k_wall = engine_->max_stiffness(with_wall);
   const bool pair_worse = m_pair / k_pair < m_min / k_wall;

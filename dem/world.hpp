@@ -18,7 +18,7 @@ namespace dem {
 
 /// The contact law of a run, chosen once; particle-wall friction is each wall's own.
 struct ContactModel {
-  std::variant<HertzMindlinLaw, EepaLaw> law;
+  std::variant<HertzMindlinLaw, EepaLaw, EepaRollingCLaw> law;
   FrictionCoefficients particle_friction;
 };
 

@@ -12,9 +12,14 @@ struct ContactGeometry {
   double radius_2;         // m, infinity for a wall
   double effective_radius; // m, R* = r1 r2 / (r1 + r2) (r1 against a wall)
   double effective_mass;   // kg, m* = m1 m2 / (m1 + m2) (m1 against a wall)
+  // The two bodies' masses (kg; mass_2 infinite for a wall), for the rolling spring's damping
+  // (rolling model C). NaN unless set, so that a caller that forgets them gets NaN, not a guess.
+  double mass_1 = std::numeric_limits<double>::quiet_NaN();
+  double mass_2 = std::numeric_limits<double>::quiet_NaN();
 };
 
 inline constexpr double wall_radius = std::numeric_limits<double>::infinity();
+inline constexpr double wall_mass = std::numeric_limits<double>::infinity();
 
 inline double effective(double a, double b) {
   // Against a wall (b infinite) this gives a, not NaN.

@@ -155,6 +155,9 @@ public:
     return {{p_.f0 + adhesive, attractive, n_k2_ * d_pow_n_1}, next, EepaBranch::adhesive};
   }
 
+  /// n k2 d^(n-1) (N/m): the elastic (unloading and reloading) tangent stiffness at overlap d > 0.
+  double elastic_stiffness(double d) const { return n_k2_ * pow_n_minus_1(d); }
+
   /// dp = lambda_p^(1/n) dmax.
   double plastic_overlap(const EepaHistory& h) const { return lambda_p_root_n_ * h.max_overlap; }
 
