@@ -156,6 +156,10 @@ nlohmann::json TestSpec::to_json() const {
   j["threads"] = threads;
   j["particles"] = dem::fields_to_json(particles, ParticleSpec::fields());
   j["contact"] = dem::fields_to_json(contact, ContactSpec::fields());
+  if (contact.rolling_model == RollingModel::C) {
+    j["contact"]["rolling_model"] = "C";
+    j["contact"]["rolling_damping"] = contact.rolling_damping;
+  }
   if (!contact.eepa_rules.is_default()) j["eepa_rules"] = dem::to_json(contact.eepa_rules);
   j["cell"] = dem::fields_to_json(cell, CellSpec::fields());
   j["protocol"] = dem::fields_to_json(protocol, ProtocolSpec::fields());
@@ -179,6 +183,31 @@ void parse_section(const nlohmann::json& j, const std::string& path, const char*
   if (!it->is_object()) throw InputError(path + "." + key, "must be a JSON object");
   for (auto f = it->begin(); f != it->end(); ++f) merged[f.key()] = f.value();
   out = dem::parse_fields(merged, path + "." + key, fields, out);
+}
+
+/// Takes contact.rolling_model and contact.rolling_damping out of `contact` (the other keys are
+/// descriptor fields) into `out`.
+void parse_rolling(nlohmann::json& contact, const std::string& path, ContactSpec& out) {
+  if (!contact.is_object()) return; // parse_section reports it
+  if (const auto it = contact.find("rolling_model"); it != contact.end()) {
+    const std::string where = path + ".rolling_model";
+    if (!it->is_string() || (*it != "A" && *it != "C"))
+      throw InputError(where, "must be \"A\" (constant torque) or \"C\" (elastic-plastic spring-dashpot), "
+                              "got " +
+                                  it->dump());
+    out.rolling_model = *it == "C" ? RollingModel::C : RollingModel::A;
+    contact.erase(it);
+  }
+  if (const auto it = contact.find("rolling_damping"); it != contact.end()) {
+    const std::string where = path + ".rolling_damping";
+    if (out.rolling_model != RollingModel::C)
+      throw InputError(where, "only rolling_model \"C\" has rolling damping (model A is a constant torque)");
+    if (!it->is_number() || !(it->get<double>() >= 0 && it->get<double>() <= 1))
+      throw InputError(where, "must be a number in [0, 1] (fraction of the critical rolling damping), got " +
+                                  it->dump());
+    out.rolling_damping = it->get<double>();
+    contact.erase(it);
+  }
 }
 
 } // namespace
@@ -219,7 +248,11 @@ TestSpec parse_test_spec(const nlohmann::json& j, const std::string& path) {
     s.threads = j["threads"].get<int>();
   }
   parse_section(j, path, "particles", ParticleSpec::fields(), s.particles);
-  parse_section(j, path, "contact", ContactSpec::fields(), s.contact);
+  if (const auto it = j.find("contact"); it != j.end()) {
+    nlohmann::json contact = {{"contact", *it}};
+    parse_rolling(contact["contact"], path + ".contact", s.contact);
+    parse_section(contact, path, "contact", ContactSpec::fields(), s.contact);
+  }
   if (j.contains("eepa_rules"))
     s.contact.eepa_rules = dem::parse_eepa_rules(j["eepa_rules"], path + ".eepa_rules");
   parse_section(j, path, "cell", CellSpec::fields(), s.cell);
@@ -279,10 +312,13 @@ dem::ContactModel contact_model(const ContactSpec& c) {
   p.surface_energy = c.surface_energy;
   p.rules = c.eepa_rules;
   const dem::ElasticMaterial mat{c.youngs_modulus, c.poisson_ratio};
-  return {dem::EepaLaw{dem::EepaDampedNormal{dem::EepaNormal(p), {}},
-                       dem::MindlinTangential{
-                           dem::effective_shear_modulus(mat), c.tangential_stiffness_multiplier, {}}},
-          {c.sliding_friction, c.rolling_friction}};
+  const dem::EepaDampedNormal normal{dem::EepaNormal(p), {}};
+  const dem::MindlinTangential tangential{
+      dem::effective_shear_modulus(mat), c.tangential_stiffness_multiplier, {}};
+  const dem::FrictionCoefficients friction{c.sliding_friction, c.rolling_friction};
+  if (c.rolling_model == RollingModel::C)
+    return {dem::EepaRollingCLaw{normal, tangential, dem::RollingModelC{c.rolling_damping}}, friction};
+  return {dem::EepaLaw{normal, tangential}, friction};
 }
 
 } // namespace calidem::lab

@@ -25,7 +25,12 @@ struct ParticleSpec {
   static const std::array<dem::Field<ParticleSpec>, 4>& fields();
 };
 
-/// EEPA normal, Mindlin tangential and rolling model A parameters. The defaults are the seed
+/// The rolling resistance of particle contacts (Ai et al. 2011): A, the constant directional
+/// torque (dem/contact/rolling.hpp), or C, the elastic-plastic spring-dashpot
+/// (dem/contact/rolling_spring.hpp).
+enum class RollingModel : std::uint8_t { A, C };
+
+/// EEPA normal, Mindlin tangential and rolling (model A or C) parameters. The defaults are the seed
 /// paper's Table 2, the one definition of it: the descriptor's defaults, the presets, the
 /// calibration's fixed values and the bench and demo workloads all start from ContactSpec{}.
 struct ContactSpec {
@@ -45,6 +50,12 @@ struct ContactSpec {
   // Not a number, so not a field: in a spec file the top-level "eepa_rules" object, written
   // only when it differs from the seed's rules (so that specs written before it compare equal).
   dem::EepaRules eepa_rules;
+  // Not numbers of the descriptor either: in a spec file "contact.rolling_model" ("A" or "C")
+  // and "contact.rolling_damping" (model C only), written only for model C, so that specs at
+  // model A (all written before model C existed) compare equal and keep their run folders.
+  RollingModel rolling_model = RollingModel::A;
+  double rolling_damping = default_rolling_damping; // 1, eta_r of model C, in [0, 1]
+  static constexpr double default_rolling_damping = 0.3;
   static const std::array<dem::Field<ContactSpec>, 13>& fields();
 
   /// EEPA plasticity ratio.

@@ -167,3 +167,27 @@ TEST_CASE(
   in.contact.k2 = 0.5 * in.contact.k1;
   CHECK_THROWS_AS((void)model.spec(in, 3), dem::InputError);
 }
+
+TEST_CASE(
+    "lab model: a test_spec with rolling model C keeps it at every point, which sets rolling_friction") {
+  test::TempDir tmp;
+  const json test_spec = {{"contact", {{"rolling_model", "C"}, {"rolling_damping", 0.2}}}};
+  const calib::LabTestModel model_c("reduced", test_spec, 1, tmp.path("evals"), "study.json.test_spec");
+  const calib::LabTestModel model_a("reduced", json::object(), 1, tmp.path("evals"), "study.json.test_spec");
+  calib::ModelInput in;
+  in.contact.rolling_friction = 0.3;
+  in.sigma_1 = {20e3, 40e3};
+  in.k0_stress = 50e3;
+  const lab::TestSpec s = model_c.spec(in, 1);
+  CHECK(s.contact.rolling_model == lab::RollingModel::C);
+  CHECK(s.contact.rolling_damping == 0.2);
+  CHECK(s.contact.rolling_friction == 0.3);
+  const dem::ContactModel law = lab::contact_model(s.scaled().contact);
+  CHECK(std::holds_alternative<dem::EepaRollingCLaw>(law.law));
+  CHECK(law.particle_friction.rolling == 0.3);
+  CHECK(model_c.spec_json(in, 1)["contact"]["rolling_model"] == "C");
+  // The model is part of the run folder's key; model A's key is the one it always was.
+  CHECK(calib::run_folder_name(model_c.spec_json(in, 1)) != calib::run_folder_name(model_a.spec_json(in, 1)));
+  CHECK_FALSE(model_a.spec_json(in, 1)["contact"].contains("rolling_model"));
+  CHECK(model_a.spec(in, 1).contact.rolling_model == lab::RollingModel::A);
+}

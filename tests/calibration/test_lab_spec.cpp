@@ -117,3 +117,42 @@ TEST_CASE("eepa_rules reach the contact law, and a spec at the seed's rules reco
   CHECK(parse_test_spec(j, "again").contact.eepa_rules == peer.contact.eepa_rules);
   CHECK(error_of(R"({"eepa_rules": {"wall_adhesion": "no"}})").find("t.json.eepa_rules.wall_adhesion") == 0);
 }
+
+TEST_CASE("contact.rolling_model C reaches the contact law with its damping; model A specs record neither") {
+  const auto parse = [](const char* text) { return parse_test_spec(nlohmann::json::parse(text), "t.json"); };
+  const TestSpec seed = parse(R"({"fidelity": "reduced"})");
+  CHECK(seed.contact.rolling_model == RollingModel::A);
+  CHECK_FALSE(seed.to_json()["contact"].contains("rolling_model")); // older records compare equal
+  CHECK_FALSE(seed.to_json()["contact"].contains("rolling_damping"));
+  CHECK(std::holds_alternative<dem::EepaLaw>(contact_model(seed.scaled().contact).law));
+  const TestSpec explicit_a = parse(R"({"fidelity": "reduced", "contact": {"rolling_model": "A"}})");
+  CHECK(explicit_a.to_json() == seed.to_json());
+
+  const TestSpec c = parse(R"({"contact": {"rolling_model": "C", "rolling_friction": 0.3}})");
+  CHECK(c.contact.rolling_model == RollingModel::C);
+  CHECK(c.contact.rolling_damping == ContactSpec::default_rolling_damping);
+  const dem::ContactModel model = contact_model(c.scaled().contact);
+  REQUIRE(std::holds_alternative<dem::EepaRollingCLaw>(model.law));
+  CHECK(std::get<dem::EepaRollingCLaw>(model.law).rolling.damping_ratio ==
+        ContactSpec::default_rolling_damping);
+  CHECK(model.particle_friction.rolling == 0.3);
+  const TestSpec damped = parse(R"({"contact": {"rolling_model": "C", "rolling_damping": 0.05}})");
+  CHECK(std::get<dem::EepaRollingCLaw>(contact_model(damped.contact).law).rolling.damping_ratio == 0.05);
+  const nlohmann::json j = damped.to_json();
+  CHECK(j["contact"]["rolling_model"] == "C");
+  const TestSpec again = parse_test_spec(j, "again");
+  CHECK(again.contact.rolling_model == RollingModel::C);
+  CHECK(again.contact.rolling_damping == 0.05);
+  CHECK(again.to_json() == j);
+
+  CHECK(error_of(R"({"contact": {"rolling_model": "B"}})").find("t.json.contact.rolling_model: must be") ==
+        0);
+  CHECK(error_of(R"({"contact": {"rolling_model": 3}})").find("t.json.contact.rolling_model") == 0);
+  CHECK(error_of(R"({"contact": {"rolling_damping": 0.1}})").find("t.json.contact.rolling_damping: only") ==
+        0);
+  CHECK(error_of(R"({"contact": {"rolling_model": "C", "rolling_damping": 1.5}})")
+            .find("t.json.contact.rolling_damping: must be a number in [0, 1]") == 0);
+  // The other contact keys are still checked as before.
+  CHECK(error_of(R"({"contact": {"rolling_model": "C", "rolling_frction": 0.1}})")
+            .find("t.json.contact.rolling_frction") == 0);
+}
