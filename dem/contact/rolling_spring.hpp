@@ -9,13 +9,16 @@
 //   dM_r^k = -k_r dtheta_r,  dtheta_r = omega_r dt,  M_r^k(t + dt) = M_r^k(t) + dM_r^k
 //   |M_r^k| <= M_r^m = mu_r R_r F_n                                  (full mobilisation)
 //   k_r = 2.25 k_n mu_r^2 R_r^2
-//   M_r^d = -C_r omega_r while |M_r^k| < M_r^m, 0 once it is reached   (their f = 0)
+//   M_r^d = -C_r omega_rel while |M_r^k| < M_r^m, 0 once it is reached (their f = 0)
 //   C_r = eta_r C_r^crit,  C_r^crit = 2 sqrt(I_r k_r)
 //   1 / I_r = 1 / (I_1 + m_1 r_1^2) + 1 / (I_2 + m_2 r_2^2)
 //
-// In three dimensions omega_r is the rolling part of omega_1 - omega_2: its component along the
-// normal is twisting, which this model does not resist. The spring lives in the contact plane and
-// is carried into the current plane each step as the Mindlin spring is.
+// In three dimensions the spring takes omega_r, the rolling part of omega_rel = omega_1 - omega_2
+// (its component along the normal is twisting); it lives in the contact plane and is carried into
+// the current plane each step as the Mindlin spring is. The dashpot takes the whole omega_rel, as
+// Ai et al. write it: with the spring alone nothing would resist twisting, and a particle held by
+// one (adhesive) contact would spin about its normal for ever, so a packing never came to rest.
+// Rolling model A resists twisting too (it takes the whole omega_rel).
 #include "dem/contact/contact_geometry.hpp"
 #include "dem/types.hpp"
 
@@ -92,7 +95,7 @@ struct RollingModelC {
     }
     if (damping_ratio == 0) return {spring, {spring}, false};
     const double cr = damping_ratio * 2 * std::sqrt(inertia(g) * kr);
-    return {spring - cr * rolling_omega, {spring}, false};
+    return {spring - cr * relative_omega, {spring}, false};
   }
 };
 

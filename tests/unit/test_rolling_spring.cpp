@@ -86,19 +86,22 @@ TEST_CASE("rolling model C (a): constant rolling rate: torque k_r theta + C_r om
   REQUIRE(steps_to_cap - std::floor(steps_to_cap) > 0.05);
   REQUIRE(steps_to_cap - std::floor(steps_to_cap) < 0.95);
   REQUIRE(cap_step > 100);
-  // A twisting part (along n) is not rolling: it must change nothing.
-  const Vec3 omega(0, w, 0.7);
+  // A twisting part (along n) is not rolling: the spring ignores it, the dashpot damps it.
+  const double twist = 0.7; // rad/s
+  const Vec3 omega(0, w, twist);
   EepaRollingCLaw::History h;
   int first_capped = -1;
   for (int k = 1; k <= cap_step + 50; ++k) {
     const auto r = law.evaluate(g, n, Vec3::Zero(), omega, {0.5, mu_r}, dt, h);
     h = r.history;
     CHECK(r.rolling_torque.x() == 0.0);
-    CHECK(r.rolling_torque.z() == 0.0);
+    CHECK(h.rolling.torque.z() == 0.0);
     if (k < cap_step) {
       CHECK(h.rolling.torque.y() == doctest::Approx(-kr * w * dt * k).epsilon(1e-11));
       CHECK(r.rolling_torque.y() == doctest::Approx(-kr * w * dt * k - cr * w).epsilon(1e-11));
+      CHECK(r.rolling_torque.z() == doctest::Approx(-cr * twist).epsilon(1e-12));
     } else {
+      CHECK(r.rolling_torque.z() == 0.0);
       if (first_capped < 0 && std::abs(r.rolling_torque.y()) <= limit * (1 + 1e-14)) first_capped = k;
       CHECK(r.rolling_torque.y() == doctest::Approx(-limit).epsilon(1e-13)); // no damping once mobilised
     }
