@@ -44,6 +44,7 @@ target_link_libraries(calidem_search PUBLIC calidem_dem PRIVATE NLopt::nlopt cal
 add_library(calidem_calib
   calib/bayes_search.cpp
   calib/calibrate.cpp
+  calib/ept_runs.cpp
   calib/evaluation_store.cpp
   calib/history.cpp
   calib/lab_test_model.cpp

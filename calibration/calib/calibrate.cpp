@@ -3,6 +3,7 @@
 #include "calibration/calib/bayes_search.hpp"
 #include "calibration/calib/concurrent.hpp"
 #include "calibration/calib/core_slots.hpp"
+#include "calibration/calib/ept_runs.hpp"
 #include "calibration/calib/lab_test_model.hpp"
 #include "calibration/calib/posterior.hpp"
 #include "calibration/calib/problems.hpp"
@@ -462,6 +463,7 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
     std::vector<report::MoistureReport> moisture;
     ProblemOutcome summary;
     std::vector<FittedMoisture> fitted;
+    std::vector<EvaluationRecord> own, warm; // what the report's EPT run counts rest on
     long computed = 0, replayed = 0;
     bool budget_reached = false;
   };
@@ -517,6 +519,8 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
         out.problem.search_sections["posterior"] =
             sample_posterior(s, p, data, model, s.model == "standin").to_json();
       }
+      out.own = run.all();
+      out.warm = std::move(warm.records);
     } catch (const BudgetReached&) {
       out.budget_reached = true;
     }
@@ -577,6 +581,14 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
   rep.evaluations = evaluations;
   rep.evaluations_computed_this_run = result.computed;
   rep.evaluations_replayed_from_history = result.replayed;
+  if (s.model == "lab") {
+    std::vector<ProblemEvaluations> runs;
+    for (std::size_t k = 0; k < problems_def.size(); ++k)
+      runs.push_back({&problems_def[k], &outcomes[k].own, &outcomes[k].warm});
+    const EptRunCount ept = count_ept_runs(s, runs);
+    rep.ept_runs_computed = ept.computed;
+    rep.ept_runs_reused = ept.reused;
+  }
   rep.evaluation_wall_s = eval_wall;
   rep.wall_s_this_run = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep.history = history.path();

@@ -133,6 +133,8 @@ json to_json(const CalibrationReport& r) {
       {"evaluations", r.evaluations},
       {"evaluations_computed_this_run", r.evaluations_computed_this_run},
       {"evaluations_replayed_from_history", r.evaluations_replayed_from_history},
+      {"ept_runs_computed", r.ept_runs_computed},
+      {"ept_runs_reused", r.ept_runs_reused},
       {"evaluation_wall_s", r.evaluation_wall_s},
       {"wall_s_this_run", r.wall_s_this_run},
       {"history", r.history},

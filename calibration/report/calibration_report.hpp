@@ -122,6 +122,11 @@ struct CalibrationReport {
   long evaluations = 0;
   long evaluations_computed_this_run = 0;
   long evaluations_replayed_from_history = 0;
+  // Distinct virtual-EPT runs (run specs) of this study's own evaluations, and of the warm-start
+  // evaluations its surrogate used that are not among them; from the history alone, so a replay
+  // gives the same numbers (calib/ept_runs.hpp). 0 for a model that runs no EPT (the stand-in).
+  long ept_runs_computed = 0;
+  long ept_runs_reused = 0;
   double evaluation_wall_s = 0; // s, summed over the evaluations
   double wall_s_this_run = 0;   // s
   std::string history;          // path of history.h5

@@ -246,6 +246,8 @@ TEST_CASE(
   CHECK(ws["files"][0]["used"] == 20);
   CHECK(warm.computed == 20); // its own budget; the warm ones are not recomputed
   CHECK(rj(warm)["problems"][0]["posterior"]["evaluations_used"] == 40);
+  CHECK(rj(warm)["ept_runs_computed"] == 0); // the stand-in runs no EPT
+  CHECK(rj(warm)["ept_runs_reused"] == 0);
   // Another fixed rolling friction: the same points would give other outputs.
   json o = k;
   o["fixed"]["rolling_friction"] = 0.01;

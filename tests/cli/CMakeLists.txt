@@ -265,13 +265,23 @@ set_tests_properties(cli:calibrate-status PROPERTIES LABELS cli)
 # computing, to the same numbers: the run folders are not in git, and a change of behaviour
 # shows here. (kprs_surface_energy is not: its report predates a change of the local search;
 # reports/kprs_surface_energy/README.md.)
-foreach(replay "calibrate;kprs_joint" "calibrate;kpbo_surface_energy" "sensitivity;sensitivity"
-               "report;paper_table2" "report;fidelity")
+# The calibrations' EPT run counts, which their reports predate, are the distinct run folders of
+# their evaluations (docs/calibration.md, the table of shipped studies): kprs_joint 104 of 32 x 4
+# moisture contents, kpbo_surface_energy 59 of its 85 evaluations.
+foreach(replay "calibrate;kprs_joint;ept_runs_computed=104;ept_runs_reused=0"
+               "calibrate;kpbo_surface_energy;ept_runs_computed=59;ept_runs_reused=0"
+               "sensitivity;sensitivity" "report;paper_table2" "report;fidelity")
   list(GET replay 0 kind)
   list(GET replay 1 study)
+  list(LENGTH replay n)
+  set(expected "")
+  if(n GREATER 2)
+    list(SUBLIST replay 2 -1 expected)
+  endif()
   add_test(NAME cli:replay-${study}
            COMMAND python3 ${CLI_DIR}/replay_report.py $<TARGET_FILE:calidem> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/replay/${study} ${kind} studies/${study}.json reports/${study})
+                   ${CMAKE_CURRENT_BINARY_DIR}/replay/${study} ${kind} studies/${study}.json reports/${study}
+                   ${expected})
   set_tests_properties(cli:replay-${study} PROPERTIES LABELS cli)
 endforeach()
 

@@ -5,10 +5,12 @@ evaluations.h5, a sensitivity study or a prediction from its evaluations.h5, an 
 from its cases' summaries. Nothing may be computed: the command runs in a fresh folder with a
 time limit, and a run that starts computing fails the test.
 
-usage: replay_report.py CALIDEM SOURCE_DIR WORK KIND ...
+usage: replay_report.py CALIDEM SOURCE_DIR WORK KIND ... [KEY=VALUE ...]
   calibrate STUDY REPORT_DIR           (history.h5, evaluations.h5 -> report.json)
   sensitivity STUDY REPORT_DIR         (evaluations.h5 -> sensitivity.json)
   report STUDY REPORT_DIR              (<case>/summary.json -> report.json)
+KEY=VALUE: a top-level integer the replay must give (for keys added after the committed report:
+ADDED below).
 """
 import json
 import math
@@ -22,6 +24,9 @@ import sys
 IGNORED = {"command", "provenance", "time_utc", "git_commit", "wall_s_this_run", "concurrency",
            "evaluations_computed_this_run", "evaluations_replayed_from_history", "computed_this_run",
            "replayed_from_history", "history", "runs", "folder", "error", "reference", "cores"}
+# Top-level keys a later calidem adds to a report: a replay may hold them where the committed
+# report does not (every other key and number must be the same).
+ADDED = {"ept_runs_computed", "ept_runs_reused"}
 
 
 def differences(a, b, path=""):
@@ -32,6 +37,8 @@ def differences(a, b, path=""):
                 continue
             if k in ("format", "format_version") and k not in a and path == "":
                 continue  # a version-0 file (no format field) remade by a writer that adds it
+            if k in ADDED and k not in a and path == "":
+                continue  # a committed report older than the key
             if k not in a or k not in b:
                 out.append(f"{path}/{k}: only in {'replay' if k in b else 'committed report'}")
             else:
@@ -48,6 +55,7 @@ def differences(a, b, path=""):
 
 def main():
     calidem, source, work, kind, study, report_dir = sys.argv[1:7]
+    expected = dict(arg.split("=", 1) for arg in sys.argv[7:])
     report_dir = os.path.join(source, report_dir)
     shutil.rmtree(work, ignore_errors=True)
     runs, out = os.path.join(work, "runs"), os.path.join(work, "out")
@@ -78,9 +86,14 @@ def main():
     with open(os.path.join(out, name)) as f:
         replayed = json.load(f)
     diff = differences(committed, replayed)
+    for key, value in expected.items():
+        if replayed.get(key) != int(value):
+            diff.append(f"/{key}: {replayed.get(key)!r} replayed, {value} expected")
     if diff:
         sys.exit("the replay differs from the committed report:\n  " + "\n  ".join(diff[:30]))
-    print(f"{report_dir}/{name}: replayed from the committed files, every number the same")
+    added = ", ".join(f"{k} {replayed[k]}" for k in sorted(ADDED) if k in replayed and k not in committed)
+    print(f"{report_dir}/{name}: replayed from the committed files, every number the same"
+          + (f" (added: {added})" if added else ""))
 
 
 if __name__ == "__main__":
