@@ -17,8 +17,9 @@ Reads REPORT.json (written by `calidem report`) and the full run summaries besid
 
 Other reports, told apart by their "format": a calibration report (calidem calibrate) gives
 calibration_history, parameter_traces (both from the HDF5 history it names; needs h5py),
-fit_flow_function, fit_bulk_density_k0 (when the misfit has bulk density or K0), moisture_map
-(from map.json beside it) and summary.md; a surface-energy map
+fit_flow_function, fit_bulk_density_k0 (when the misfit has bulk density or K0), with the Bayesian
+search posterior_parameters, posterior_predictive and posterior_corner (from posterior_samples.h5
+beside it; needs h5py), moisture_map (from map.json beside it) and summary.md; a surface-energy map
 (calidem map) gives moisture_map and map_summary.md; a sensitivity report (calidem sensitivity) gives
 sensitivity_morris, sensitivity_lhs and summary.md.
 
@@ -1484,6 +1485,125 @@ def plot_posterior_predictive(plt, cal, folder, written):
     return True
 
 
+POSTERIOR_SAMPLES = "posterior_samples.h5"
+POSTERIOR_SAMPLES_FORMAT = "calidem-posterior-samples"
+
+
+def read_posterior_samples(cal, folder, notes):
+    """Per problem of the report that has a posterior, its samples from posterior_samples.h5 beside the
+    report: {"columns", "units", "scales", "mc_percent", "physical" (rows x d)}. None (with a note) when the
+    file or h5py is missing; a file of another format is an input error."""
+    if not any(p["posterior"] for p in cal["problems"]):
+        return None
+    path = os.path.join(folder, POSTERIOR_SAMPLES)
+    if not os.path.isfile(path):
+        notes.append(f"no {POSTERIOR_SAMPLES} beside the report (written by calidem calibrate with the "
+                     "Bayesian search), so the posterior corner plot is not drawn")
+        return None
+    try:
+        import h5py
+        import numpy as np
+    except ImportError:
+        notes.append(f"h5py is missing (apt-get install python3-h5py), so `{path}` was not read and the "
+                     "posterior corner plot is not drawn")
+        return None
+
+    def text(v):
+        return v.decode() if isinstance(v, bytes) else str(v)
+
+    out = {}
+    try:
+        with h5py.File(path, "r") as f:
+            fmt = text(f.attrs.get("format"))
+            if fmt != POSTERIOR_SAMPLES_FORMAT:
+                raise ReportError(f"{path}: format: expected \"{POSTERIOR_SAMPLES_FORMAT}\", got {json.dumps(fmt)}")
+            for name in f:
+                g = f[name]
+                columns = text(g.attrs["columns"]).split(",")
+                physical = np.asarray(g["physical"])
+                if physical.ndim != 2 or physical.shape[1] != len(columns):
+                    raise ReportError(f"{path}: {name}/physical: is not rows x {len(columns)}")
+                out[name] = {"columns": columns, "units": text(g.attrs["units"]).split(","),
+                             "scales": text(g.attrs["scales"]).split(","),
+                             "mc_percent": list(np.asarray(g.attrs["mc_percent"], dtype=float)),
+                             "physical": physical}
+    except ReportError:
+        raise
+    except (OSError, KeyError, ValueError) as e:
+        raise ReportError(f"{path}: not a readable posterior samples file ({e})")
+    return out
+
+
+def plot_posterior_corner(plt, cal, samples, folder, written):
+    """Corner plot of each problem's posterior samples (physical units; log axes for log-scaled
+    parameters): histograms on the diagonal, pairs below it, the median as a line. Returns the stems."""
+    import numpy as np
+    from matplotlib import ticker
+
+    def log_axis(axis):
+        # A posterior often spans less than a decade: label 1-9 x 10^k, three digits, no minor labels.
+        axis.set_major_locator(ticker.LogLocator(base=10, subs=tuple(range(1, 10)), numticks=6))
+        axis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:.3g}"))
+        axis.set_minor_formatter(ticker.NullFormatter())
+
+    stems = []
+    named = [p["name"] for p in cal["problems"] if p["posterior"] and p["name"] in samples]
+    for name in named:
+        s = samples[name]
+        x = s["physical"]
+        d = len(s["columns"])
+        if d == 0 or len(x) == 0:
+            continue
+        labels = []
+        for c, u, mc in zip(s["columns"], s["units"], s["mc_percent"]):
+            at = "" if math.isnan(mc) else f" @ MC {fmt_mc(mc)}"
+            labels.append(f"{c}{at}" + ("" if u in ("1", "") else f" ({u})"))
+        logs = [sc == "log" for sc in s["scales"]]
+        size = min(2.2, 11.0 / d) if d > 1 else 4.0
+        fig, axes = plt.subplots(d, d, figsize=(size * d + 0.8, size * d + 0.8), squeeze=False)
+        for i in range(d):
+            for k in range(d):
+                ax = axes[i, k]
+                if k > i:
+                    ax.set_visible(False)
+                    continue
+                if k == i:
+                    v = x[:, i]
+                    bins = np.geomspace(v.min(), v.max(), 30) if logs[i] and v.min() > 0 and v.max() > v.min() else 30
+                    ax.hist(v, bins=bins, color=PALETTE[0], alpha=0.7)
+                    ax.axvline(np.median(v), color="black", lw=1)
+                    for q in (2.5, 97.5):
+                        ax.axvline(np.percentile(v, q), color="black", lw=0.8, ls="--")
+                    ax.set_yticks([])
+                    if logs[i]:
+                        ax.set_xscale("log")
+                        log_axis(ax.xaxis)
+                else:
+                    ax.plot(x[:, k], x[:, i], ls="none", marker=".", ms=1.5, alpha=0.3, color=PALETTE[0])
+                    if logs[k]:
+                        ax.set_xscale("log")
+                        log_axis(ax.xaxis)
+                    if logs[i]:
+                        ax.set_yscale("log")
+                        log_axis(ax.yaxis)
+                if i == d - 1:
+                    ax.set_xlabel(labels[k], fontsize=7)
+                    ax.tick_params(axis="x", which="both", labelrotation=45)
+                else:
+                    ax.tick_params(axis="x", which="both", labelbottom=False)
+                if k == 0 and i > 0:
+                    ax.set_ylabel(labels[i], fontsize=7)
+                elif k != i:
+                    ax.tick_params(axis="y", which="both", labelleft=False)
+                ax.tick_params(which="both", labelsize=6)
+        stem = "posterior_corner" if len(named) == 1 else f"posterior_corner_{name}"
+        fig.suptitle(f"Calibration {cal['study']}, problem {name}: posterior samples ({len(x)}; "
+                     "median solid, 95 % interval dashed)", fontsize=9)
+        save(plt, fig, folder, stem, written)
+        stems.append(stem)
+    return stems
+
+
 def plot_moisture_map(plt, mp, folder, written, title=""):
     import numpy as np
     lo, hi = mp["range"]
@@ -1739,6 +1859,7 @@ def plot_calibration_report(r, path):
     folder = os.path.dirname(os.path.abspath(path))
     notes = []
     hist = read_history(cal, folder, notes)
+    samples = read_posterior_samples(cal, folder, notes)
     mp = None
     map_path = os.path.join(folder, "map.json")
     if os.path.isfile(map_path):
@@ -1766,6 +1887,9 @@ def plot_calibration_report(r, path):
         figs.append(("posterior_parameters", "posterior medians and 95 % intervals (Bayesian search)"))
     if plot_posterior_predictive(plt, cal, folder, written):
         figs.append(("posterior_predictive", "posterior predictive flow function (Bayesian search)"))
+    if samples is not None:
+        for stem in plot_posterior_corner(plt, cal, samples, folder, written):
+            figs.append((stem, "posterior corner plot (Bayesian search, " + POSTERIOR_SAMPLES + ")"))
     if mp is not None:
         plot_moisture_map(plt, mp[0], folder, written, f"Calibration {cal['study']}: surface energy against moisture")
         figs.append(("moisture_map", "moisture map"))

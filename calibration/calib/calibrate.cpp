@@ -516,8 +516,9 @@ CalibrationResult calibrate(const Study& s, const Model& model, const Calibratio
         data.insert(data.end(), run.all().begin(), run.all().end());
         out.problem.search_sections["bayes"] = searched->to_json();
         out.problem.search_sections["warm_start"] = warm.to_json();
-        out.problem.search_sections["posterior"] =
-            sample_posterior(s, p, data, model, s.model == "standin").to_json();
+        const Posterior post = sample_posterior(s, p, data, model, s.model == "standin");
+        out.problem.search_sections["posterior"] = post.to_json();
+        if (post.samples > 0) out.problem.posterior_samples = post.samples_file(p.name);
       }
       out.own = run.all();
       out.warm = std::move(warm.records);

@@ -2,6 +2,7 @@
 
 #include "calibration/calib/bayes_search.hpp"
 #include "calibration/calib/calibrate.hpp"
+#include "calibration/data/sample_statistics.hpp"
 #include "calibration/search/ensemble_sampler.hpp"
 #include "dem/random.hpp"
 
@@ -21,15 +22,6 @@ enum Kind { flow_function = 0, bulk_density = 1, k0 = 2 };
 
 Kind kind_of(const std::string& k) {
   return k == "flow_function" ? flow_function : k == "bulk_density" ? bulk_density : k0;
-}
-
-/// Quantile q of sorted v (linear between order statistics, numpy's default).
-double quantile(const std::vector<double>& sorted, double q) {
-  if (sorted.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const double h = q * double(sorted.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
-  return sorted[lo] + (h - double(lo)) * (sorted[hi] - sorted[lo]);
 }
 
 /// Pooled relative variance of each kind's outputs over the points evaluated with several seeds.
@@ -188,7 +180,9 @@ json Posterior::to_json() const {
         {"walkers", walkers},
         {"steps", steps},
         {"burn_in", burn},
+        {"thin", thin},
         {"samples", samples},
+        {"samples_file", report::posterior_samples_file_name},
         {"acceptance_fraction", acceptance_fraction},
         {"max_autocorrelation_time_steps", tau}}},
       {"likelihood",
@@ -204,6 +198,24 @@ json Posterior::to_json() const {
       {"min_misfit_post", min_misfit},
       {"predictive_source", predictive_source},
       {"predictive", bands}};
+}
+
+report::ProblemSamples Posterior::samples_file(const std::string& problem) const {
+  report::ProblemSamples out;
+  out.problem = problem;
+  for (const auto& p : parameters)
+    out.parameters.push_back({p.parameter, p.unit, p.mc_percent, p.log_scale, p.prior_lower, p.prior_upper});
+  out.rows = static_cast<std::size_t>(unit_samples.rows());
+  for (Eigen::Index r = 0; r < unit_samples.rows(); ++r)
+    for (Eigen::Index k = 0; k < unit_samples.cols(); ++k) {
+      out.unit_box.push_back(unit_samples(r, k));
+      out.physical.push_back(samples_si(r, k));
+    }
+  out.walkers = walkers;
+  out.steps = steps;
+  out.burn_in = burn;
+  out.thin = thin;
+  return out;
 }
 
 Posterior sample_posterior(const Study& s, const Problem& p, const std::vector<EvaluationRecord>& records,
@@ -251,12 +263,26 @@ Posterior sample_posterior(const Study& s, const Problem& p, const std::vector<E
   const search::Chain chain = search::sample_ensemble(log_density, start, so);
   post.acceptance_fraction = chain.acceptance_fraction();
   const Eigen::MatrixXd flat = chain.flat(post.burn);
-  post.samples = flat.rows();
+  // Thinned by whole steps (every walker of each kept step), as emcee's get_chain(thin=...):
+  // successive steps are correlated, so the thinned chain summarises the posterior almost as
+  // well, and the summaries below and the samples file hold the same draws.
+  const int after_burn = post.steps - post.burn;
+  post.thin = std::max(
+      1, static_cast<int>(std::ceil(double(after_burn) * post.walkers / double(max_posterior_samples))));
+  const int kept_steps = (after_burn + post.thin - 1) / post.thin;
+  post.unit_samples.resize(static_cast<Eigen::Index>(kept_steps) * post.walkers, d);
+  for (int t = 0; t < kept_steps; ++t)
+    for (int w = 0; w < post.walkers; ++w)
+      post.unit_samples.row(static_cast<Eigen::Index>(t) * post.walkers + w) =
+          flat.row(static_cast<Eigen::Index>(t) * post.thin * post.walkers + w);
+  const Eigen::MatrixXd& kept = post.unit_samples;
+  post.samples = kept.rows();
+  post.samples_si.resize(kept.rows(), d);
   // Correlation of the scaled coordinates.
-  const Eigen::RowVectorXd mean = flat.colwise().mean();
-  const Eigen::MatrixXd centred = flat.rowwise() - mean;
+  const Eigen::RowVectorXd mean = kept.colwise().mean();
+  const Eigen::MatrixXd centred = kept.rowwise() - mean;
   const Eigen::MatrixXd cov =
-      centred.transpose() * centred / double(std::max<Eigen::Index>(1, flat.rows() - 1));
+      centred.transpose() * centred / double(std::max<Eigen::Index>(1, kept.rows() - 1));
   post.correlation = Eigen::MatrixXd::Identity(d, d);
   for (int i = 0; i < d; ++i)
     for (int k = 0; k < d; ++k)
@@ -270,16 +296,18 @@ Posterior sample_posterior(const Study& s, const Problem& p, const std::vector<E
     pp.unit = f.parameter->unit;
     if (c.mc) pp.mc_percent = s.moisture[*c.mc].mc_percent;
     pp.log_scale = f.log;
-    std::vector<double> u(flat.col(i).data(), flat.col(i).data() + flat.rows()), v;
+    for (Eigen::Index r = 0; r < kept.rows(); ++r) post.samples_si(r, i) = from_unit(f, kept(r, i));
+    std::vector<double> u(kept.col(i).data(), kept.col(i).data() + kept.rows()), v;
     std::sort(u.begin(), u.end());
     for (const double x : u) v.push_back(from_unit(f, x));
     pp.mean = std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
-    pp.median = quantile(v, 0.5);
-    pp.lower95 = quantile(v, 0.025);
-    pp.upper95 = quantile(v, 0.975);
+    pp.median = data::quantile_of_sorted(v, 0.5);
+    pp.lower95 = data::quantile_of_sorted(v, 0.025);
+    pp.upper95 = data::quantile_of_sorted(v, 0.975);
     pp.prior_lower = f.lower;
     pp.prior_upper = f.upper;
-    pp.width_ratio = quantile(u, 0.975) - quantile(u, 0.025); // the prior is [0, 1] here
+    pp.width_ratio =
+        data::quantile_of_sorted(u, 0.975) - data::quantile_of_sorted(u, 0.025); // the prior is [0, 1] here
     pp.identified = pp.width_ratio < b.posterior.identified_ratio;
     pp.autocorrelation_time = autocorrelation_time(chain, post.burn, i);
     post.parameters.push_back(pp);
@@ -335,9 +363,9 @@ Posterior sample_posterior(const Study& s, const Problem& p, const std::vector<E
         std::vector<double> v;
         for (const auto& o : outputs[m]) v.push_back(value(o, l));
         std::sort(v.begin(), v.end());
-        pb.lower.push_back(quantile(v, 0.025));
-        pb.median.push_back(quantile(v, 0.5));
-        pb.upper.push_back(quantile(v, 0.975));
+        pb.lower.push_back(data::quantile_of_sorted(v, 0.025));
+        pb.median.push_back(data::quantile_of_sorted(v, 0.5));
+        pb.upper.push_back(data::quantile_of_sorted(v, 0.975));
       }
       return pb;
     };

@@ -15,6 +15,7 @@
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/problems.hpp"
 #include "calibration/calib/study.hpp"
+#include "calibration/report/posterior_samples.hpp"
 
 #include <optional>
 #include <string>
@@ -47,11 +48,18 @@ struct PredictiveBand {
   nlohmann::json to_json() const;             // kPa for stresses and sigma_u
 };
 
+/// At most about this many posterior samples are kept (the chain after burn-in, thinned by
+/// whole steps): the report's summaries and posterior_samples.h5 are of the same samples.
+inline constexpr long max_posterior_samples = 4000;
+
 struct Posterior {
   std::vector<ParameterPosterior> parameters;
   Eigen::MatrixXd correlation; // of the scaled coordinates
   int walkers = 0, steps = 0, burn = 0;
-  long samples = 0;
+  int thin = 1;                 // every thin-th step after burn-in, all walkers of each
+  long samples = 0;             // kept: rows of unit_samples
+  Eigen::MatrixXd unit_samples; // samples x parameters, the unit box of the scaled coordinates
+  Eigen::MatrixXd samples_si;   // the same draws in SI
   double acceptance_fraction = 0;
   long evaluations_used = 0;                 // successful stored evaluations in the surrogate
   double packing_relative_sd[3] = {0, 0, 0}; // flow_function, bulk_density, k0
@@ -59,6 +67,8 @@ struct Posterior {
   std::string predictive_source;             // "model at posterior draws" or "evaluated points ..."
   std::vector<PredictiveBand> predictive;
   nlohmann::json to_json() const;
+  /// The kept samples as posterior_samples.h5 holds them, for problem `problem`.
+  report::ProblemSamples samples_file(const std::string& problem) const;
 };
 
 /// `records`: the problem's own evaluations and the warm-start ones. `model`: evaluated at

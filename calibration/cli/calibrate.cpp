@@ -10,6 +10,7 @@
 #include "calibration/cli/evaluation_pool.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
+#include "calibration/report/posterior_samples.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -97,6 +98,16 @@ int calibrate_with(const CalibrateOptions& a, const Args& args, const ModelSourc
   r.report.command = command_line("calibrate", args);
   fs::create_directories(out);
   const std::string file = (fs::path(out) / "report.json").string();
+  // The posterior's samples first, so that a report.json that names them finds them; a report
+  // without a posterior leaves no samples file of an earlier run beside it.
+  std::vector<report::ProblemSamples> samples;
+  for (const auto& p : r.report.problems)
+    if (p.posterior_samples) samples.push_back(*p.posterior_samples);
+  const fs::path samples_file = fs::path(out) / report::posterior_samples_file_name;
+  if (samples.empty())
+    fs::remove(samples_file);
+  else
+    report::write_posterior_samples(samples_file.string(), study.name, samples);
   lab::output::write_json(file, report::to_json(r.report));
   std::printf("%ld evaluation(s): %ld computed, %ld replayed from the history; misfit %.6g -> %s\n",
               r.evaluations, r.computed, r.replayed, r.misfit, file.c_str());

@@ -4,6 +4,7 @@
 // the file edge, report.json (format calidem-calibration-report, docs/file-formats.md), in the
 // file's units (stresses kPa). SI here.
 #include "calibration/report/misfit_terms.hpp"
+#include "calibration/report/posterior_samples.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -85,6 +86,8 @@ struct ProblemReport {
   // written by their types in calib/ (bayes_search.hpp, posterior.hpp, warm_start.hpp), which
   // this layer cannot name: key -> JSON object.
   std::map<std::string, nlohmann::json> search_sections;
+  // The samples its "posterior" section summarises (posterior_samples.h5, not report.json).
+  std::optional<ProblemSamples> posterior_samples;
 };
 
 /// The fitted point with other seeds, as an estimate of the packing noise.
