@@ -54,6 +54,7 @@ add_library(calidem_calib
   calib/parameters.cpp
   calib/posterior.cpp
   calib/predict.cpp
+  calib/predict_interval.cpp
   calib/problems.cpp
   calib/runs_lock.cpp
   calib/sensitivity.cpp

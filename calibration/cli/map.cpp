@@ -5,12 +5,14 @@
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/map_fit.hpp"
 #include "calibration/calib/predict.hpp"
+#include "calibration/calib/predict_interval.hpp"
 #include "calibration/calib/study.hpp"
 #include "calibration/cli/commands.hpp"
 #include "calibration/cli/evaluation_pool.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
 #include "calibration/lab/provenance.hpp"
+#include "calibration/report/posterior_samples.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -66,6 +68,28 @@ std::string report_of(const nlohmann::json& source, const std::string& file) {
   return source["report"].get<std::string>();
 }
 
+/// The posterior samples beside the calibration report a map came from, if there are any. A
+/// report with a posterior but no samples file (written before calidem kept them) is said.
+std::optional<std::vector<report::ProblemSamples>> posterior_samples_of(const nlohmann::json& source,
+                                                                        const std::string& file) {
+  namespace fs = std::filesystem;
+  const bool is_report = source.value("format", std::string()) == "calidem-calibration-report";
+  if (!is_report && !(source.contains("report") && source["report"].is_string())) return std::nullopt;
+  const std::string report_file = report_of(source, file);
+  const fs::path samples = fs::path(report_file).parent_path() / report::posterior_samples_file_name;
+  if (fs::exists(samples)) return report::read_posterior_samples(samples.string());
+  const auto report = is_report ? source : calib::read_json_file(report_file);
+  for (const auto& p : report.value("problems", nlohmann::json::array()))
+    if (p.contains("posterior")) {
+      std::fprintf(stderr,
+                   "calidem predict: %s holds a posterior but no %s beside it (written by calidem "
+                   "calibrate since it keeps the samples; remake the report to get them): no interval\n",
+                   report_file.c_str(), report::posterior_samples_file_name);
+      break;
+    }
+  return std::nullopt;
+}
+
 std::string runs_folder(const PredictOptions& a, const nlohmann::json& report) {
   return a.runs.empty()
              ? (std::filesystem::path("runs") / report.value("study", std::string("study"))).string()
@@ -92,6 +116,15 @@ int predict_with(const PredictOptions& a, const Args& args, const ModelSource& p
                       {"form", form},
                       {"extrapolated", p.extrapolated},
                       {"supported_mc_percent", {m.mc_min, m.mc_max}}};
+  // The uncertainty, where the calibration kept its posterior samples (calib/predict_interval.hpp).
+  const auto samples = posterior_samples_of(source, file);
+  std::optional<calib::SurfaceEnergyInterval> interval;
+  if (samples) {
+    const std::string report_file = report_of(source, file);
+    interval =
+        calib::surface_energy_interval(calib::read_json_file(report_file), *samples, form, mc, report_file);
+    j["surface_energy_interval"] = interval->to_json();
+  }
   if (a.simulate) {
     const std::string report_file = report_of(source, file);
     const auto report = calib::read_json_file(report_file);
@@ -107,6 +140,15 @@ int predict_with(const PredictOptions& a, const Args& args, const ModelSource& p
     const auto sim =
         calib::simulate_prediction(report, report_file, mc, p.surface_energy, sigma_1, runs, model.get());
     j["simulated"] = sim.to_json();
+    if (interval) {
+      const calib::Study study = calib::prediction_study(report, report_file);
+      // A model that costs nothing runs at posterior draws; the virtual EPT at three quantiles.
+      const bool at_draws = study.model == "standin";
+      j["simulated_band"] =
+          calib::simulate_band(report, report_file, mc, *interval, *samples, at_draws,
+                               study.bayes.posterior.predictive_draws, sigma_1, runs, *model)
+              .to_json();
+    }
     j["report"] = report_file;
     j["model"] = report.value("model", std::string());
     j["fidelity"] = report.value("fidelity", nlohmann::json());

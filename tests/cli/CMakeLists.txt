@@ -292,6 +292,14 @@ add_test(NAME cli:report-curves-file
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli:report-curves-file PROPERTIES LABELS cli)
 
+# The Bayesian search's posterior samples file, the corner plot drawn from it, and calidem predict's
+# surface-energy interval and flow-function band, against numpy on the same samples (stand-in;
+# needs python3-h5py, python3-numpy, python3-matplotlib).
+add_test(NAME cli:posterior-outputs
+         COMMAND sh -c "\$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_posterior_outputs.py' '$<TARGET_FILE:calidem>' '${PROJECT_SOURCE_DIR}' '${PLOT_WORK}/posterior'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli:posterior-outputs PROPERTIES LABELS cli)
+
 # Every committed report file, and what calidem report, map, predict, and calibrate and
 # sensitivity with the stand-in model, write now from the test data, against the JSON Schema of
 # its format (docs/schemas/); the schemas must reject broken copies (needs python3-jsonschema).

@@ -104,12 +104,21 @@ if calidem:  # what the program writes now, from the test data (stand-in models:
                  ["calibrate", w("bayes_study.json"), "--runs", w("bayes_runs"), "--reports", w("bayes")],
                  ["map", w("calibration", "report.json"), "--output", w("map.json")],
                  ["predict", "--map", w("map.json"), "--mc", "3", "--extrapolate", "1", "--output", w("predict.json")],
+                 # With the posterior's samples: the surface-energy interval and the flow-function band.
+                 ["map", w("bayes", "report.json"), "--output", w("bayes", "map.json")],
+                 ["predict", "--map", w("bayes", "map.json"), "--mc", "3", "--simulate", "1", "--runs",
+                  w("bayes_predict_runs"), "--output", w("predict_bayes.json")],
                  ["sensitivity", w("sensitivity_study.json"), "--runs", w("sensitivity_runs"), "--reports",
                   w("sensitivity")]):
         subprocess.run([calidem] + args, env=env, cwd=source, check=True, stdout=subprocess.DEVNULL)
     files += [w("report", "report.json"), w("report", "a", "summary.json"), w("calibration", "report.json"),
               w("bayes", "report.json"),
-              w("map.json"), w("predict.json"), w("sensitivity", "sensitivity.json")]
+              w("map.json"), w("predict.json"), w("bayes", "map.json"), w("predict_bayes.json"),
+              w("sensitivity", "sensitivity.json")]
+    with open(w("predict_bayes.json")) as f:
+        if "simulated_band" not in json.load(f):
+            print("predict_bayes.json: no simulated_band from the Bayesian report's posterior samples")
+            sys.exit(1)
 
 failed = 0
 valid = {}  # format -> a file of it that validates
