@@ -1,11 +1,16 @@
 // The uncertainty of a prediction (calib/predict_interval.hpp): a linear moisture map refitted
 // to Gaussian draws of the per-moisture surface energies against the closed-form propagation (the
 // least-squares line is linear in the data, so each draw's value is a fixed weighted sum and the
-// interval is the mean -/+ 1.96 of its sd).
+// interval is the mean -/+ 1.96 of its sd), and the flow-function band of a stand-in calibration at
+// the interval's three surface energies against the model evaluated there independently.
+#include "calibration/calib/calibrate.hpp"
+#include "calibration/calib/predict.hpp"
 #include "calibration/calib/predict_interval.hpp"
+#include "calibration/report/calibration_report.hpp"
 #include "calibration/report/posterior_samples.hpp"
 #include "dem/input_error.hpp"
 #include "dem/random.hpp"
+#include "tests/calib/calib_fixtures.hpp"
 
 #include <doctest/doctest.h>
 
@@ -77,4 +82,46 @@ TEST_CASE(
   shared_only.parameters.resize(1);
   CHECK_THROWS_AS(calib::surface_energy_interval(report, {shared_only}, "linear", x, "test report"),
                   dem::InputError);
+}
+
+TEST_CASE("flow-function band: at the interval's three surface energies, or at posterior draws") {
+  test::TempDir dir;
+  json j = json::parse(test::read_text(test::source_path("studies/quickstart_standin.json")));
+  j["lab_data"] = test::source_path("experiments_data/kprs.json");
+  j["replicates"] = 1;
+  j["search"] = {
+      {"method", "bayes"},
+      {"bayes", {{"max_evaluations", 24}, {"posterior", {{"steps", 400}, {"predictive_draws", 50}}}}}};
+  const std::string study_file = dir.write("s.json", j.dump(2));
+  const calib::StandinModel model(0.01);
+  const auto r = calib::calibrate(calib::load_study(study_file), model, {dir.path("runs"), -1, false});
+  REQUIRE(r.complete);
+  const json report = report::to_json(r.report);
+  const std::vector<report::ProblemSamples> samples{*r.report.problems.at(0).posterior_samples};
+  const auto iv = calib::surface_energy_interval(report, samples, "saturating", 3, "report");
+  // The virtual EPT's way: three runs, each the model at a quantile's surface energy with the other
+  // parameters at the fit, evaluated here independently.
+  const auto three =
+      calib::simulate_band(report, "report", 3, iv, samples, false, 50, {}, dir.path("p"), model);
+  REQUIRE(three.surface_energy.size() == 3);
+  const double q[3] = {iv.lower95, iv.median, iv.upper95};
+  const std::vector<double>* band[3] = {&three.lower, &three.median, &three.upper};
+  const calib::Study s = calib::prediction_study(report, "report");
+  for (int k = 0; k < 3; ++k) {
+    calib::ModelInput in{calib::predicted_parameters(report, q[k], "report"), s.moisture[1].sigma_1,
+                         s.moisture[1].k0_stress, "independent"};
+    CHECK(*band[k] == model.evaluate(in, s.seed).sigma_u); // MC 2 % is the nearest to 3 %
+  }
+  for (std::size_t l = 0; l < three.sigma_1.size(); ++l) { // sigma_u grows with surface energy
+    CHECK(three.lower[l] < three.median[l]);
+    CHECK(three.median[l] < three.upper[l]);
+  }
+  // At draws: the quantiles of the draws' sigma_u.
+  const auto draws =
+      calib::simulate_band(report, "report", 3, iv, samples, true, 50, {}, dir.path("p"), model);
+  CHECK(draws.surface_energy.size() + std::size_t(draws.draws_failed) == 50);
+  for (std::size_t l = 0; l < draws.sigma_1.size(); ++l) {
+    CHECK(draws.lower[l] <= draws.median[l]);
+    CHECK(draws.median[l] <= draws.upper[l]);
+  }
 }
