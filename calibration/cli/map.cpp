@@ -1,6 +1,7 @@
 // calidem map REPORT.json: surface energy against moisture content from a calibration report
 // (calibration/calib/map_fit.hpp); calidem predict --map FILE --mc M: the surface energy at M and,
 // with --simulate 1, the flow function the calibrated model predicts there (calib/predict.hpp),
+// with their uncertainty where the calibration kept posterior samples (calib/predict_interval.hpp),
 // under `mpirun -np N` computed by rank 1 (cli/evaluation_pool.hpp).
 #include "calibration/calib/calibrate.hpp"
 #include "calibration/calib/map_fit.hpp"
@@ -191,8 +192,9 @@ Command add_map(CLI::App& app) {
 
 Command add_predict(CLI::App& app) {
   auto* sub =
-      app.add_subcommand("predict", "surface energy at a moisture content and, with --simulate 1, the "
-                                    "flow function the calibrated model predicts there");
+      app.add_subcommand("predict", "surface energy at a moisture content (with its 95 % interval where the "
+                                    "calibration kept posterior samples) and, with --simulate 1, the flow "
+                                    "function the calibrated model predicts there (and its band)");
   const auto o = std::make_shared<PredictOptions>();
   sub->add_option("--map", o->map, "a map.json or a calibration report")->type_name("FILE")->required();
   sub->add_option("--mc", o->mc, "the moisture content, dry basis")
@@ -208,7 +210,8 @@ Command add_predict(CLI::App& app) {
       ->check(zero_or_one())
       ->default_str("0");
   sub->add_option("--simulate", o->simulate,
-                  "1: also run the EPT with the calibrated model at that surface energy")
+                  "1: also run the EPT with the calibrated model at that surface energy (and, with posterior "
+                  "samples, at the interval's: the predictive band)")
       ->type_name("0|1")
       ->check(zero_or_one())
       ->default_str("0");
