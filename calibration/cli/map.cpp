@@ -77,6 +77,14 @@ std::optional<std::vector<report::ProblemSamples>> posterior_samples_of(const nl
   const bool is_report = source.value("format", std::string()) == "calidem-calibration-report";
   if (!is_report && !(source.contains("report") && source["report"].is_string())) return std::nullopt;
   const std::string report_file = report_of(source, file);
+  // A map without its report still gives the surface energy, as before the report kept samples.
+  if (!is_report && !fs::exists(report_file)) {
+    std::fprintf(stderr,
+                 "calidem predict: note: %s names the calibration report %s, which is not there: no "
+                 "interval\n",
+                 file.c_str(), report_file.c_str());
+    return std::nullopt;
+  }
   const fs::path samples = fs::path(report_file).parent_path() / report::posterior_samples_file_name;
   if (fs::exists(samples)) return report::read_posterior_samples(samples.string());
   const auto report = is_report ? source : calib::read_json_file(report_file);
