@@ -74,6 +74,21 @@ TEST_CASE(
   CHECK(std::abs(iv.median - mean) < 0.1 * sigma);
   CHECK(std::abs(iv.lower95 - (mean - 1.959964 * sigma)) < 0.15 * sigma);
   CHECK(std::abs(iv.upper95 - (mean + 1.959964 * sigma)) < 0.15 * sigma);
+  // Independent problems (one per moisture content) paired row by row give the same draws.
+  std::vector<report::ProblemSamples> per_mc;
+  for (std::size_t i = 0; i < mc.size(); ++i) {
+    report::ProblemSamples one;
+    one.problem = "mc_" + std::to_string(i);
+    one.parameters = {s.parameters[i + 1]};
+    one.rows = s.rows;
+    for (std::size_t r = 0; r < s.rows; ++r) one.physical.push_back(s.value(r, i + 1));
+    one.unit_box = one.physical;
+    per_mc.push_back(one);
+  }
+  const auto split = calib::surface_energy_interval(report, per_mc, "linear", x, "test report");
+  CHECK(split.lower95 == iv.lower95);
+  CHECK(split.median == iv.median);
+  CHECK(split.upper95 == iv.upper95);
   // The saturating form brackets its own median too, and needs per-moisture surface energies.
   const auto sat = calib::surface_energy_interval(report, {s}, "saturating", x, "test report");
   CHECK(sat.lower95 < sat.median);
