@@ -74,6 +74,7 @@ TEST_CASE("bayes settings: defaults, and every bad value named with its field") 
   CHECK(s.bayes.batch_size == 4);
   CHECK(s.bayes.kernel == search::Kernel::matern52);
   CHECK(s.bayes.seed == s.seed);
+  CHECK_FALSE(s.bayes.initial_design.has_value()); // 2 d + 2 points
   const auto rejects = [&](json bad, const std::string& field) {
     try {
       study_of(bad, dir, "bad.json");
@@ -100,6 +101,12 @@ TEST_CASE("bayes settings: defaults, and every bad value named with its field") 
   b = j;
   b["search"]["method"] = "cmaes";
   rejects(b, "search.method");
+  b = j;
+  b["search"]["bayes"]["initial_design"] = 31;
+  rejects(b, "search.bayes.initial_design");
+  b = j;
+  b["search"]["bayes"]["initial_design"] = 0;
+  CHECK(study_of(b, dir, "none.json").bayes.initial_design == 0);
 }
 
 TEST_CASE("latin hypercube: one point per stratum in every dimension, seeded") {
@@ -253,6 +260,30 @@ TEST_CASE(
   const json wo = rj(other)["problems"][0]["warm_start"];
   CHECK(wo["evaluations"] == 0);
   CHECK(wo["files"][0]["rejected"]["other fixed parameters"] == 20);
+}
+
+TEST_CASE("bayes warm start without a design: every own evaluation is a proposal of the surrogate, and it "
+          "improves on the warm data") {
+  test::TempDir dir;
+  json j = test::synthetic_study(test::write_synthetic_data(dir, test::TruePoint{}));
+  j["search"] = {{"method", "bayes"}, {"bayes", {{"max_evaluations", 12}}}};
+  const calib::StandinModel model;
+  REQUIRE(calib::calibrate(study_of(j, dir, "a.json"), model, {dir.path("a"), -1, false}).complete);
+  double warm_best = 1e300;
+  for (const auto& e : calib::read_history(dir.path("a/history.h5")).at("joint"))
+    if (e.ok) warm_best = std::min(warm_best, e.misfit);
+  json k = j;
+  k["search"]["bayes"] = {
+      {"max_evaluations", 8}, {"initial_design", 0}, {"seed", 2}, {"warm_start", {dir.path("a/history.h5")}}};
+  const auto warm = calib::calibrate(study_of(k, dir, "b.json"), model, {dir.path("b"), -1, false});
+  REQUIRE(warm.complete);
+  const auto recs = calib::read_history(dir.path("b/history.h5")).at("joint");
+  long proposals = 0;
+  for (const auto& e : recs) proposals += e.stage == calib::Stage::bayes;
+  CHECK(proposals == 8);
+  CHECK(rj(warm)["problems"][0]["bayes"]["initial_design"] == 0);
+  MESSAGE("best of the 12 warm evaluations " << warm_best << ", fitted after 8 proposals " << warm.misfit);
+  CHECK(warm.misfit < warm_best);
 }
 
 TEST_CASE("twin test: the posterior's 95 % intervals cover the true parameters") {
