@@ -91,8 +91,9 @@ std::optional<std::vector<report::ProblemSamples>> posterior_samples_of(const nl
   for (const auto& p : report.value("problems", nlohmann::json::array()))
     if (p.contains("posterior")) {
       std::fprintf(stderr,
-                   "calidem predict: %s holds a posterior but no %s beside it (written by calidem "
-                   "calibrate since it keeps the samples; remake the report to get them): no interval\n",
+                   "calidem predict: %s holds a posterior but no %s beside it (a report older than "
+                   "the samples file; the same calidem calibrate command replays its history and writes "
+                   "it): no interval\n",
                    report_file.c_str(), report::posterior_samples_file_name);
       break;
     }
