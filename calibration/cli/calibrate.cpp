@@ -111,6 +111,9 @@ int calibrate_with(const CalibrateOptions& a, const Args& args, const ModelSourc
   lab::output::write_json(file, report::to_json(r.report));
   std::printf("%ld evaluation(s): %ld computed, %ld replayed from the history; misfit %.6g -> %s\n",
               r.evaluations, r.computed, r.replayed, r.misfit, file.c_str());
+  if (study.model == "lab")
+    std::printf("  EPT runs: %ld distinct of this study's evaluations, %ld more reused from the warm start\n",
+                r.report.ept_runs_computed, r.report.ept_runs_reused);
   for (const auto& m : r.moisture) {
     const auto& p = m.parameters;
     std::printf("  MC %g %%: surface energy %.4g J/m^2, k1 %.4g, k2 %.4g, mu_s %.4g, mu_r %.4g; misfit %.4g "
