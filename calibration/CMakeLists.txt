@@ -29,7 +29,8 @@ add_library(calidem_lab
 )
 target_link_libraries(calidem_lab PUBLIC calidem_dem PRIVATE calidem_warnings)
 
-add_library(calidem_report report/calibration_report.cpp report/case_files.cpp report/study_report.cpp)
+add_library(calidem_report report/calibration_report.cpp report/case_files.cpp report/posterior_samples.cpp
+                           report/study_report.cpp)
 target_link_libraries(calidem_report PUBLIC calidem_lab calidem_data PRIVATE calidem_warnings)
 
 # The numerical core of the surrogate Bayesian search (issue 30): a Gaussian process on Eigen
@@ -44,6 +45,7 @@ target_link_libraries(calidem_search PUBLIC calidem_dem PRIVATE NLopt::nlopt cal
 add_library(calidem_calib
   calib/bayes_search.cpp
   calib/calibrate.cpp
+  calib/ept_runs.cpp
   calib/evaluation_store.cpp
   calib/history.cpp
   calib/lab_test_model.cpp
@@ -52,6 +54,7 @@ add_library(calidem_calib
   calib/parameters.cpp
   calib/posterior.cpp
   calib/predict.cpp
+  calib/predict_interval.cpp
   calib/problems.cpp
   calib/runs_lock.cpp
   calib/sensitivity.cpp

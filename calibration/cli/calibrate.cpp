@@ -10,6 +10,7 @@
 #include "calibration/cli/evaluation_pool.hpp"
 #include "calibration/cli/options.hpp"
 #include "calibration/lab/ept.hpp"
+#include "calibration/report/posterior_samples.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -97,9 +98,22 @@ int calibrate_with(const CalibrateOptions& a, const Args& args, const ModelSourc
   r.report.command = command_line("calibrate", args);
   fs::create_directories(out);
   const std::string file = (fs::path(out) / "report.json").string();
+  // The posterior's samples first, so that a report.json that names them finds them; a report
+  // without a posterior leaves no samples file of an earlier run beside it.
+  std::vector<report::ProblemSamples> samples;
+  for (const auto& p : r.report.problems)
+    if (p.posterior_samples) samples.push_back(*p.posterior_samples);
+  const fs::path samples_file = fs::path(out) / report::posterior_samples_file_name;
+  if (samples.empty())
+    fs::remove(samples_file);
+  else
+    report::write_posterior_samples(samples_file.string(), study.name, samples);
   lab::output::write_json(file, report::to_json(r.report));
   std::printf("%ld evaluation(s): %ld computed, %ld replayed from the history; misfit %.6g -> %s\n",
               r.evaluations, r.computed, r.replayed, r.misfit, file.c_str());
+  if (study.model == "lab")
+    std::printf("  EPT runs: %ld distinct of this study's evaluations, %ld more reused from the warm start\n",
+                r.report.ept_runs_computed, r.report.ept_runs_reused);
   for (const auto& m : r.moisture) {
     const auto& p = m.parameters;
     std::printf("  MC %g %%: surface energy %.4g J/m^2, k1 %.4g, k2 %.4g, mu_s %.4g, mu_r %.4g; misfit %.4g "
