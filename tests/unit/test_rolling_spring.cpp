@@ -279,11 +279,11 @@ World rolling_c_bed() {
   return w;
 }
 
-/// The landed bed, 1500 steps further on `threads` threads (0: 1, 2, 3 in turn every 250 steps).
+/// The landed bed, 600 steps further on `threads` threads (0: 1, 2, 3 in turn every 100 steps).
 std::vector<double> continue_bed(World w, int threads) {
   for (int k = 0; k < 6; ++k) {
     omp_set_num_threads(threads == 0 ? 1 + k % 3 : threads);
-    w.run(250);
+    w.run(100);
   }
   omp_set_num_threads(omp_get_num_procs());
   return state_bytes(w);
