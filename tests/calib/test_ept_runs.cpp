@@ -78,7 +78,7 @@ TEST_CASE("EPT runs: a warm start's runs are reused unless this study ran them i
   CHECK(calib::count_ept_runs(s, {{&p, &none, &warm}}).reused == 6);
 }
 
-TEST_CASE("EPT runs: independent problems at the same stresses share a run; other stresses do not") {
+TEST_CASE("EPT runs: independent problems at the same stresses share a run, other stresses do not") {
   calib::Study s = four_moisture_contents();
   const calib::Problem a{"mc_1", {0}, {}}, b{"mc_2", {1}, {}}, c{"mc_3", {2}, {}};
   const std::vector<calib::EvaluationRecord> at_centre{joint_at({21}, 1)};
