@@ -31,6 +31,12 @@ SEED_PAPER = ("Thakur, Morrissey, Sun, Chen & Ooi: Experimental and discrete ele
               "cohesive iron ore fines (the project's seed paper; sections 2-3, Figures 3-8, Table 1)")
 THESIS = ("J.P. Morrissey: Discrete Element Modelling of Iron Ore Fines to Include the Effects of "
           "Moisture and Fines, PhD thesis, University of Edinburgh, 2013 (presents the same experiments)")
+# Where the seed states the lab material's solid density (the lab's solid fraction is a bulk
+# density over it). Table 2's particle density of the DEM particles (4150 kg/m3) is another
+# number: issue 28, finding 3.
+SOLID_DENSITY_REFERENCE = ("seed paper section 2.1 (Test Material), for KPRS and KPBO alike: 'The material "
+                           "had a quoted bulk density of 2300 kg/m3 and solid density of 3700 kg/m3' "
+                           "(the method of measurement is not stated)")
 DESCRIPTIONS = {
     "KPRS": ("LKAB direct-reduction pellet fines (KPRS): the < 6.3 mm fraction broken from iron ore "
              "pellets during handling or storage"),
@@ -206,6 +212,7 @@ def convert(src, source_sha256):
             },
             "units": UNITS,
             "solid_density_kg_m3": mat["solid_density"],
+            "solid_density_reference": SOLID_DENSITY_REFERENCE,
             "quoted_bulk_density_kg_m3": mat["quoted_bulk_density"],
             "particle_size": {"ept": mat["size_tested_in_EPT"], "k0": mat["size_tested_in_K0"]},
             "notes": notes,

@@ -252,14 +252,15 @@ FlowFunctionCurve parse_flow_function(const Json& j, const Loc& loc) {
   return c;
 }
 
-BulkDensityCurve parse_bulk_density(const Json& j, const Loc& loc, double solid_density) {
+BulkDensityCurve parse_bulk_density(const Json& j, const Loc& loc, double density_bound,
+                                    const std::string& bound_name) {
   const Obj o(j, loc,
               {"source", "reference", "reading_uncertainty_kg_m3", "sigma_1_kPa", "density_kg_m3",
                "density_uncertainty_kg_m3", "density_uncertainty_origin", "note"});
   BulkDensityCurve c;
   c.info = parse_info(o, "reading_uncertainty_kg_m3", uncertainty_density, 1.0);
   const auto s1 = o.numbers("sigma_1_kPa", stress_range);
-  const Range density{0, solid_density, true, false, "kg/m3", "the solid density"};
+  const Range density{0, density_bound, true, false, "kg/m3", bound_name};
   const auto rho = o.numbers("density_kg_m3", density);
   o.same_length("sigma_1_kPa", s1.size(), "density_kg_m3", rho.size());
   o.strictly_increasing("sigma_1_kPa", s1);
@@ -320,7 +321,8 @@ UnconfinedPeakCurve parse_unconfined_peaks(const Json& j, const Loc& loc) {
 constexpr std::string_view measurement_kinds[] = {"flow_function", "bulk_density", "k0", "confined_strain",
                                                   "unconfined_peaks"};
 
-MoistureData parse_moisture(const Json& j, const Loc& loc, double solid_density) {
+MoistureData parse_moisture(const Json& j, const Loc& loc, double density_bound,
+                            const std::string& bound_name) {
   const Obj o(
       j, loc,
       {"mc_percent", "note", "flow_function", "bulk_density", "k0", "confined_strain", "unconfined_peaks"});
@@ -342,7 +344,8 @@ MoistureData parse_moisture(const Json& j, const Loc& loc, double solid_density)
     }
   }
   if (o.has("bulk_density"))
-    m.bulk_density = parse_bulk_density(o.get("bulk_density"), o.at("bulk_density"), solid_density);
+    m.bulk_density =
+        parse_bulk_density(o.get("bulk_density"), o.at("bulk_density"), density_bound, bound_name);
   if (o.has("k0")) m.k0 = parse_k0(o.get("k0"), o.at("k0"));
   if (o.has("confined_strain"))
     m.confined_strain = parse_confined_strain(o.get("confined_strain"), o.at("confined_strain"));
@@ -466,8 +469,8 @@ LabDataset parse_lab_data(const Json& j, const std::string& file) {
   const Loc root(file);
   const Obj o(j, root,
               {"format", "format_version", "name", "description", "provenance", "units",
-               "solid_density_kg_m3", "quoted_bulk_density_kg_m3", "particle_size", "notes", "methods",
-               "moisture"});
+               "solid_density_kg_m3", "solid_density_reference", "quoted_bulk_density_kg_m3", "particle_size",
+               "notes", "methods", "moisture"});
   const Json& format = o.get("format");
   if (!format.is_string() || format.get_ref<const std::string&>() != format_name)
     throw InputError(o.at("format").str(),
@@ -492,16 +495,30 @@ LabDataset parse_lab_data(const Json& j, const std::string& file) {
   d.material.notes = o.texts("notes");
   if (o.has("methods")) d.material.methods = parse_methods(o.get("methods"), o.at("methods"));
 
-  d.densities.solid = o.number("solid_density_kg_m3", {0, max_solid_density, true, false, "kg/m3"});
-  d.densities.quoted_bulk = o.number("quoted_bulk_density_kg_m3",
-                                     {0, d.densities.solid, true, false, "kg/m3", "the solid density"});
+  // The solid density is optional (not every source states one), but never without its source:
+  // it decides whether model and lab agree as solid fractions (issue 28, finding 3).
+  d.densities.solid = o.optional_number("solid_density_kg_m3", {0, max_solid_density, true, false, "kg/m3"});
+  if (d.densities.solid) {
+    if (!o.has("solid_density_reference"))
+      throw InputError(o.at("solid_density_reference").str(),
+                       "missing: solid_density_kg_m3 needs the place its source states it (\"seed paper "
+                       "section 2.1\")");
+    d.densities.solid_reference = o.text("solid_density_reference");
+  } else if (o.has("solid_density_reference")) {
+    throw InputError(o.at("solid_density_reference").str(), "given without solid_density_kg_m3");
+  }
+  // Without a solid density, densities are bounded only by the densest element.
+  const double density_bound = d.densities.solid.value_or(max_solid_density);
+  const std::string bound_name = d.densities.solid ? "the solid density" : "the densest element";
+  d.densities.quoted_bulk =
+      o.number("quoted_bulk_density_kg_m3", {0, density_bound, true, false, "kg/m3", bound_name});
 
   const Json& moisture = o.get("moisture");
   if (!moisture.is_array() || moisture.empty())
     throw InputError(o.at("moisture").str(), "must be a non-empty array of moisture contents");
   for (std::size_t i = 0; i < moisture.size(); ++i) {
     const Loc at = o.at("moisture").index(i);
-    d.moisture.push_back(parse_moisture(moisture[i], at, d.densities.solid));
+    d.moisture.push_back(parse_moisture(moisture[i], at, density_bound, bound_name));
     // One entry per moisture content: then each kind of measurement has at most one set per MC,
     // and a calibration that looks a moisture content up finds everything measured there.
     for (std::size_t k = 0; k < i; ++k)
@@ -531,8 +548,10 @@ std::string describe(const LabDataset& d) {
   s << m.name << ": " << m.description << "\n";
   s << "  file " << (d.file.empty() ? "(not from a file)" : d.file) << "; source " << m.provenance.source
     << "\n";
-  s << "  solid density " << num(d.densities.solid) << " kg/m3, quoted bulk density "
-    << num(d.densities.quoted_bulk) << " kg/m3\n";
+  s << "  solid density "
+    << (d.densities.solid ? num(*d.densities.solid) + " kg/m3 (" + d.densities.solid_reference + ")"
+                          : std::string("not stated (no lab solid fraction)"))
+    << ", quoted bulk density " << num(d.densities.quoted_bulk) << " kg/m3\n";
   double lo = 100, hi = 0;
   for (const auto& e : d.moisture) lo = std::min(lo, e.mc_percent), hi = std::max(hi, e.mc_percent);
   s << "  " << d.moisture.size() << " moisture contents, " << num(lo) << " to " << num(hi)

@@ -144,8 +144,11 @@ struct Material {
 };
 
 struct Densities {
-  double solid = 0;       // kg/m3, particle (solid) density
-  double quoted_bulk = 0; // kg/m3, the bulk density quoted for the material, in (0, solid]
+  // kg/m3, the solid (particle) density of the lab material; none where the file states none.
+  // The lab's solid fraction is a bulk density over it (a study may compare solid fractions).
+  std::optional<double> solid;
+  std::string solid_reference; // where the source states it ("seed paper section 2.1"); with solid
+  double quoted_bulk = 0;      // kg/m3, the bulk density quoted for the material, in (0, solid]
 };
 
 struct LabDataset {

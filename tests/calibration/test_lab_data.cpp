@@ -55,6 +55,7 @@ Json valid() {
     "provenance": {"source": "written by test_lab_data.cpp"},
     "units": {"stress": "kPa", "density": "kg/m3", "moisture_content": "percent, dry basis", "strain": "dimensionless"},
     "solid_density_kg_m3": 3700,
+    "solid_density_reference": "a test's statement",
     "quoted_bulk_density_kg_m3": 2300,
     "methods": {"k0": {"test": "confined compression", "notes": ["a note"]}},
     "moisture": [
@@ -114,6 +115,9 @@ TEST_CASE("shipped KPRS file loads and holds the shared data, in SI") {
   const LabDataset d = load_lab_data(source_path("experiments_data/kprs.json"));
   CHECK(d.material.name == "KPRS");
   CHECK(d.densities.solid == 3700);
+  // The seed's own statement of it, which the lab's solid fraction rests on (issue 28).
+  CHECK(d.densities.solid_reference.find("seed paper section 2.1") != std::string::npos);
+  CHECK(d.densities.solid_reference.find("solid density of 3700 kg/m3") != std::string::npos);
   CHECK(d.densities.quoted_bulk == 2300);
   CHECK(d.material.particle_size_ept == "< 1.18 mm sieve fraction");
   CHECK(d.material.provenance.source.find("iron_ore_fines_digitised.json") != std::string::npos);
@@ -244,6 +248,21 @@ TEST_CASE("a valid file loads, with per-point and shared uncertainties, in SI") 
   CHECK(d.file.find("good.json") != std::string::npos);
 }
 
+TEST_CASE("the solid density is optional: without it the data load and give no lab solid fraction") {
+  const TempDir dir;
+  Json j = valid();
+  j.erase("solid_density_kg_m3");
+  j.erase("solid_density_reference");
+  const LabDataset d = load_lab_data(dir.write("no_solid.json", j.dump()));
+  CHECK_FALSE(d.densities.solid.has_value());
+  CHECK(d.densities.solid_reference.empty());
+  CHECK(d.densities.quoted_bulk == 2300);
+  CHECK(describe(d).find("solid density not stated") != std::string::npos);
+  // Above the solid density it had, now allowed: no solid density bounds it.
+  j["moisture"][1]["bulk_density"]["density_kg_m3"][1] = 3800;
+  CHECK(error_of(j).empty());
+}
+
 TEST_CASE("each validation rule names the file and the field") {
   struct Case {
     const char* rule;
@@ -264,8 +283,22 @@ TEST_CASE("each validation rule names the file and the field") {
        },
        {"methods.shear: unknown key"}},
       {"missing required field",
+       [](Json& j) { j.erase("quoted_bulk_density_kg_m3"); },
+       {"bad.json: quoted_bulk_density_kg_m3: missing required field"}},
+      {"solid density without its source",
+       [](Json& j) { j.erase("solid_density_reference"); },
+       {"bad.json: solid_density_reference: missing: solid_density_kg_m3 needs the place"}},
+      {"source of a solid density that is not given",
        [](Json& j) { j.erase("solid_density_kg_m3"); },
-       {"bad.json: solid_density_kg_m3: missing required field"}},
+       {"bad.json: solid_density_reference: given without solid_density_kg_m3"}},
+      {"without a solid density, densities are bounded by the densest element",
+       [](Json& j) {
+         j.erase("solid_density_kg_m3");
+         j.erase("solid_density_reference");
+         j["moisture"][1]["bulk_density"]["density_kg_m3"][1] = 26000;
+       },
+       {"moisture[1].bulk_density.density_kg_m3[1]: must be <= 25000 kg/m3 (the densest element), got "
+        "26000"}},
       {"missing provenance source",
        [](Json& j) { j["provenance"].erase("source"); },
        {"provenance.source: missing required field"}},

@@ -10,6 +10,8 @@ usage: replay_report.py CALIDEM SOURCE_DIR WORK KIND ...
   sensitivity STUDY REPORT_DIR         (evaluations.h5 -> sensitivity.json)
   report STUDY REPORT_DIR              (<case>/summary.json -> report.json)
 """
+import collections
+import hashlib
 import json
 import math
 import os
@@ -23,6 +25,44 @@ IGNORED = {"command", "provenance", "time_utc", "git_commit", "wall_s_this_run",
            "evaluations_computed_this_run", "evaluations_replayed_from_history", "computed_this_run",
            "replayed_from_history", "history", "runs", "folder", "error", "reference", "cores"}
 
+# Fields a newer writer adds beside the old ones (issue 28: solid fractions beside bulk
+# densities). A replay may hold them where the committed report does not; every field the
+# committed report has must still be the same, and nothing else may be new.
+ADDED = {"solid_fraction", "particle_density_kg_m3", "sim_solid_fraction", "lab_solid_fraction",
+         "solid_fraction_relative_deviation", "sim_particle_density_kg_m3", "lab_solid_density_kg_m3",
+         "lab_solid_density_reference", "compared_as", "model_particle_density_kg_m3",
+         "model_solid_fraction", "uncertainty_solid_fraction", "residual_solid_fraction"}
+# Keys a lab data file gained since a report was made from it: the report's digest of the file is
+# then the digest of the file without them, in the layout convert_shared.py writes.
+ADDED_TO_LAB_DATA = ("solid_density_reference",)
+
+
+def lab_data_digest_without_added(source, path):
+    sys.path.insert(0, os.path.join(source, "experiments_data"))
+    import convert_shared  # the one definition of the files' layout
+    with open(os.path.join(source, path), encoding="utf-8") as f:
+        data = json.load(f, object_pairs_hook=collections.OrderedDict)
+    for k in ADDED_TO_LAB_DATA:
+        data.pop(k, None)
+    return hashlib.sha256((convert_shared.dump(data) + "\n").encode("utf-8")).hexdigest()
+
+
+def data_file_differences(source, committed, replayed):
+    """The data files' digests: the same, or the committed one is that of the file before it
+    gained only the keys in ADDED_TO_LAB_DATA."""
+    a, b = committed.get("data_files"), replayed.get("data_files")
+    if not isinstance(a, list) or not isinstance(b, list) or len(a) != len(b):
+        return []  # differences() reports it
+    out = []
+    for i, (x, y) in enumerate(zip(a, b)):
+        if x == y:
+            continue
+        if x.get("path") == y.get("path") and x.get("sha256") == lab_data_digest_without_added(source, x["path"]):
+            y["sha256"] = x["sha256"]  # the same data; compared equal below
+        else:
+            out.append(f"/data_files[{i}]: {x!r} committed, {y!r} replayed")
+    return out
+
 
 def differences(a, b, path=""):
     out = []
@@ -32,6 +72,8 @@ def differences(a, b, path=""):
                 continue
             if k in ("format", "format_version") and k not in a and path == "":
                 continue  # a version-0 file (no format field) remade by a writer that adds it
+            if k not in a and k in ADDED:
+                continue  # a field added beside the old ones
             if k not in a or k not in b:
                 out.append(f"{path}/{k}: only in {'replay' if k in b else 'committed report'}")
             else:
@@ -77,7 +119,7 @@ def main():
         committed = json.load(f)
     with open(os.path.join(out, name)) as f:
         replayed = json.load(f)
-    diff = differences(committed, replayed)
+    diff = data_file_differences(source, committed, replayed) + differences(committed, replayed)
     if diff:
         sys.exit("the replay differs from the committed report:\n  " + "\n  ".join(diff[:30]))
     print(f"{report_dir}/{name}: replayed from the committed files, every number the same")
