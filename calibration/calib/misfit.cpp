@@ -60,7 +60,12 @@ MoistureMisfit compute_misfit(const Study& study, const MoistureTarget& t, const
       }
       PointResidual r{"bulk_density", p.sigma_1, p.density, model,
                       uncertainty(p.density_uncertainty, p.density)};
-      m.terms.bulk_density += study.weights.bulk_density * std::pow(r.residual() / r.uncertainty, 2);
+      r.lab_solid_density = study.lab_data.densities.solid;
+      r.model_particle_density = study.model_particle_density;
+      r.as_solid_fraction = study.density_measure == DensityMeasure::solid_fraction;
+      // In kg/m3 (the default) compared() is the point itself: the same term, bit for bit.
+      const PointResidual c = r.compared();
+      m.terms.bulk_density += study.weights.bulk_density * std::pow(c.residual() / c.uncertainty, 2);
       m.points.push_back(r);
     }
   }

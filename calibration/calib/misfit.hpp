@@ -6,6 +6,10 @@
 //
 // The model runs at the flow function's sigma_1; bulk densities are compared at the lab's own
 // stresses inside that range, the model's density interpolated linearly between its levels.
+// With the study's density_measure "solid_fraction" a bulk-density term compares solid
+// fractions instead: lab / lab solid density (its uncertainty scaled alike) against model /
+// model particle density, so that two materials' different particle densities do not count as
+// misfit (issue 28, finding 3).
 #include "calibration/calib/model.hpp"
 #include "calibration/calib/study.hpp"
 #include "calibration/report/misfit_terms.hpp"

@@ -83,7 +83,8 @@ double misfit_post(const Study& s, const Problem& p, const EvaluationRecord& r,
   const double w[3] = {s.weights.flow_function, s.weights.bulk_density, s.weights.k0};
   double total = 0;
   for (std::size_t m = 0; m < p.mcs.size(); ++m)
-    for (const PointResidual& pt : compute_misfit(s, s.moisture[p.mcs[m]], r.moisture[m].outputs).points) {
+    for (const PointResidual& point : compute_misfit(s, s.moisture[p.mcs[m]], r.moisture[m].outputs).points) {
+      const PointResidual pt = point.compared(); // as the misfit compares it (the study's density measure)
       const Kind k = kind_of(pt.kind);
       const double var =
           pt.uncertainty * pt.uncertainty + std::pow(dk[k] * pt.lab, 2) + std::pow(pack[k] * pt.lab, 2);

@@ -1,6 +1,7 @@
 #include "calibration/calib/study.hpp"
 
 #include "calibration/calib/misfit.hpp"
+#include "calibration/lab/spec.hpp"
 #include "dem/input_error.hpp"
 
 #include <algorithm>
@@ -288,8 +289,8 @@ FixedValues parse_fixed(const json& j, const std::string& path, const std::vecto
 Study parse_study(const json& j, const std::string& file) {
   check_keys(j, file,
              {"comment", "name", "model", "fidelity", "test_spec", "standin", "lab_data", "measurements",
-              "moisture", "parameters", "fixed", "weights", "uncertainty", "seed", "replicates", "search",
-              "threads"});
+              "moisture", "parameters", "fixed", "weights", "uncertainty", "density_measure", "seed",
+              "replicates", "search", "threads"});
   Study s;
   s.file = file;
   s.source = j;
@@ -311,6 +312,13 @@ Study parse_study(const json& j, const std::string& file) {
         throw InputError(file + ".test_spec." + k,
                          "set by the calibration (parameters, data, seed, fidelity)");
     s.test_spec = j["test_spec"];
+  }
+  {
+    // The model's particle density, as the virtual tests would use it (the fidelity preset and
+    // the test_spec; the stand-in has no particles and takes the same, Table 2's by default).
+    json spec = s.test_spec;
+    spec["fidelity"] = s.fidelity;
+    s.model_particle_density = lab::parse_test_spec(spec, file + ".test_spec").particles.density;
   }
   if (j.contains("standin")) {
     check_keys(j["standin"], file + ".standin", {"noise_relative", "delay_s"});
@@ -360,6 +368,23 @@ Study parse_study(const json& j, const std::string& file) {
         number_in(j["uncertainty"].value("default_relative", json(0.05)), at + ".default_relative", 1e-6, 10);
   }
 
+  if (j.contains("density_measure")) {
+    const std::string at = file + ".density_measure";
+    const std::string v = string_of(j["density_measure"], at);
+    if (v == "bulk_density")
+      s.density_measure = DensityMeasure::bulk_density;
+    else if (v == "solid_fraction")
+      s.density_measure = DensityMeasure::solid_fraction;
+    else
+      throw InputError(at,
+                       "must be \"bulk_density\" (kg/m3, the default) or \"solid_fraction\" (bulk density "
+                       "over each side's particle density), got \"" +
+                           v + "\"");
+    if (s.density_measure == DensityMeasure::solid_fraction && !s.measurements.bulk_density)
+      throw InputError(at, "\"solid_fraction\" compares bulk densities, but bulk_density is not among the "
+                           "measurements");
+  }
+
   if (!j.contains("parameters"))
     throw InputError(file + ".parameters", "missing required field (the free parameters)");
   s.free = parse_free_parameters(j["parameters"], file + ".parameters");
@@ -397,6 +422,11 @@ Study parse_study(const json& j, const std::string& file) {
     throw InputError(file + ".lab_data", "missing required field (a file in experiments_data/)");
   s.lab_data_file = string_of(j["lab_data"], file + ".lab_data");
   s.lab_data = data::load_lab_data(s.lab_data_file);
+  if (s.density_measure == DensityMeasure::solid_fraction && !s.lab_data.densities.solid)
+    throw InputError(file + ".density_measure",
+                     "\"solid_fraction\" needs the lab material's solid density, and " + s.lab_data_file +
+                         " has no solid_density_kg_m3 (add it with its solid_density_reference, or compare "
+                         "\"bulk_density\")");
   if (!j.contains("moisture")) throw InputError(file + ".moisture", "missing required field");
   const json& ms = j["moisture"];
   if (!ms.is_array() || ms.empty()) throw InputError(file + ".moisture", "must be a non-empty array");

@@ -57,6 +57,11 @@ struct Weights {
   double flow_function = 1, bulk_density = 1, k0 = 1;
 };
 
+/// What a bulk-density term compares: the densities (kg/m3), or the solid fractions (1), each
+/// side's density over its own particle density (the lab material's solid density, the model's
+/// particle density).
+enum class DensityMeasure { bulk_density, solid_fraction };
+
 struct Study {
   std::string name;
   std::string file;              // the study file (for messages and the report)
@@ -70,7 +75,9 @@ struct Study {
   data::LabDataset lab_data;
   Measurements measurements;
   Weights weights;
-  bool uncertainty_from_data = true; // else default_relative for every point
+  DensityMeasure density_measure = DensityMeasure::bulk_density; // "density_measure"; omitted at the default
+  double model_particle_density = lab::ParticleSpec{}.density;   // kg/m3, the test spec's particles.density
+  bool uncertainty_from_data = true;                             // else default_relative for every point
   double default_relative_uncertainty = 0.05;
   std::vector<MoistureTarget> moisture;
   std::vector<FreeParameter> free;

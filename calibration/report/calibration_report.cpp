@@ -17,13 +17,28 @@ json residual_json(const PointResidual& r) {
   // Stresses in kPa as everywhere in files; densities and K0 are already in their file units.
   const double scale = r.kind == "flow_function" ? 1e-3 : 1.0;
   const std::string unit = r.kind == "flow_function" ? "_kPa" : r.kind == "bulk_density" ? "_kg_m3" : "";
-  return {{"kind", r.kind},
-          {r.kind == "k0" ? "vertical_stress_kPa" : "sigma_1_kPa", r.stress / 1e3},
-          {"lab" + unit, r.lab * scale},
-          {"model" + unit, r.model * scale},
-          {"uncertainty" + unit, r.uncertainty * scale},
-          {"residual" + unit, r.residual() * scale},
-          {"normalised_residual", r.residual() / r.uncertainty}};
+  json j = {{"kind", r.kind},
+            {r.kind == "k0" ? "vertical_stress_kPa" : "sigma_1_kPa", r.stress / 1e3},
+            {"lab" + unit, r.lab * scale},
+            {"model" + unit, r.model * scale},
+            {"uncertainty" + unit, r.uncertainty * scale},
+            {"residual" + unit, r.residual() * scale},
+            {"normalised_residual", r.normalised_residual()}};
+  if (r.kind != "bulk_density") return j;
+  // The solid fractions beside the densities (issue 28): the model's always, the lab's where the
+  // lab data state a solid density; "compared_as" says which measure the misfit squared.
+  j["compared_as"] = r.as_solid_fraction ? "solid_fraction" : "bulk_density";
+  if (const auto m = r.model_solid_fraction()) {
+    j["model_particle_density_kg_m3"] = *r.model_particle_density;
+    j["model_solid_fraction"] = *m;
+  }
+  if (const auto l = r.lab_solid_fraction()) {
+    j["lab_solid_density_kg_m3"] = *r.lab_solid_density;
+    j["lab_solid_fraction"] = *l;
+    j["uncertainty_solid_fraction"] = r.uncertainty / *r.lab_solid_density;
+    if (const auto m = r.model_solid_fraction()) j["residual_solid_fraction"] = *m - *l;
+  }
+  return j;
 }
 
 json file_json(const FileDigest& f) {

@@ -2,6 +2,8 @@
 // The misfit of a calibration, as values: the weighted terms of each kind of lab measurement,
 // and the residual of each lab point. Filled by the misfit (calibration/calib/misfit.hpp),
 // kept in histories and reports; SI until a file is written.
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace calidem::report {
@@ -20,7 +22,39 @@ struct PointResidual {
   double lab = 0;         // SI (Pa, kg/m3, 1)
   double model = 0;       //
   double uncertainty = 0; // the divisor used, in the unit of lab
+  // A bulk-density point's solid fractions (1) are its densities over these (kg/m3): the lab
+  // material's solid density (none where the lab data state none) and the model's particle
+  // density. They differ (3700 against Table 2's 4150 for KPRS: issue 28, finding 3).
+  std::optional<double> lab_solid_density = std::nullopt;
+  std::optional<double> model_particle_density = std::nullopt;
+  bool as_solid_fraction = false; // the misfit compares the solid fractions (density_measure)
+
   double residual() const { return model - lab; }
+  std::optional<double> lab_solid_fraction() const {
+    return lab_solid_density ? std::optional<double>(lab / *lab_solid_density) : std::nullopt;
+  }
+  std::optional<double> model_solid_fraction() const {
+    return model_particle_density ? std::optional<double>(model / *model_particle_density) : std::nullopt;
+  }
+  /// The point in the measure the misfit compares: itself, or its solid fractions, the lab's
+  /// uncertainty scaled as the lab value is.
+  PointResidual compared() const {
+    if (!as_solid_fraction) return *this;
+    if (!lab_solid_density || !model_particle_density)
+      throw std::logic_error("a solid-fraction comparison without both densities");
+    PointResidual c = *this;
+    c.lab = lab / *lab_solid_density;
+    c.uncertainty = uncertainty / *lab_solid_density;
+    c.model = model / *model_particle_density;
+    c.as_solid_fraction = false;
+    c.lab_solid_density = c.model_particle_density = std::nullopt;
+    return c;
+  }
+  /// (model - lab) / uncertainty in the compared measure: what the misfit squares.
+  double normalised_residual() const {
+    const PointResidual c = compared();
+    return c.residual() / c.uncertainty;
+  }
   bool operator==(const PointResidual&) const = default;
 };
 
