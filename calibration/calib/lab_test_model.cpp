@@ -155,10 +155,11 @@ ModelOutputs LabTestModel::evaluate_in(const std::string& dir, const lab::TestSp
                                 : "new run of " + levels + " levels";
     std::printf("    %s: computing, %s\n", who.c_str(), how.c_str());
     options.level_done = [&](int k, int n, const lab::EptLevel& level) {
-      std::printf(
-          "    %s: level %d of %d, sigma_1 %.4g kPa: sigma_u %.4g kPa, bulk density %.5g kg/m^3  [%.1f s]\n",
-          who.c_str(), k + 1, n, level.sigma_1 / 1e3, level.sigma_u / 1e3, level.bulk_density,
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::printf("    %s: level %d of %d, sigma_1 %.4g kPa: sigma_u %.4g kPa, bulk density %.5g kg/m^3 "
+                  "(solid fraction %.4f)  [%.1f s]\n",
+                  who.c_str(), k + 1, n, level.sigma_1 / 1e3, level.sigma_u / 1e3, level.bulk_density,
+                  level.bulk_density / spec.particles.density,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     };
   }
   // With the study's threads left to calidem (0), the run also computes on the cores no other

@@ -67,6 +67,7 @@ FlowFunctionPrediction simulate_prediction(const json& report, const std::string
   p.sigma_1 = sigma_1.empty() ? nearest->sigma_1 : sigma_1;
   p.k0_stress = nearest->k0_stress;
   p.seed = study.seed;
+  p.particle_density = study.model_particle_density;
   const RunsLock writer(runs_dir, "calidem predict --simulate (" + study.name + ")");
   std::unique_ptr<Model> own;
   if (!model) model = (own = make_model(study, runs_dir, RunProgress::stages)).get();
@@ -90,7 +91,8 @@ json FlowFunctionPrediction::to_json() const {
     y.push_back(outputs.sigma_u[i] / 1e3);
     points.push_back({{"sigma_1_kPa", x.back()},
                       {"sigma_u_kPa", y.back()},
-                      {"bulk_density_kg_m3", outputs.bulk_density[i]}});
+                      {"bulk_density_kg_m3", outputs.bulk_density[i]},
+                      {"solid_fraction", outputs.bulk_density[i] / particle_density}});
   }
   json line = nullptr;
   if (x.size() >= 2) {

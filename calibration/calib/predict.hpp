@@ -22,6 +22,7 @@ struct FlowFunctionPrediction {
   std::vector<double> sigma_1; // Pa
   double k0_stress = 0;        // Pa
   std::uint64_t seed = 1;
+  double particle_density = lab::ParticleSpec{}.density; // kg/m3, the model's: solid fraction = bulk / it
   ModelOutputs outputs;
   /// Report form (kPa, kg/m3), with the least-squares line sigma_u = a sigma_1 + b.
   nlohmann::json to_json() const;

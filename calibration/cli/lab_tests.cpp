@@ -55,9 +55,10 @@ int run_lab_test(const LabTestOptions& a, const char* test) {
       std::printf("  flow function: sigma_u = %.4f sigma_1 + %.3f kPa (R^2 %.3f)\n", f.slope,
                   f.intercept / 1e3, f.r2);
       for (const auto& l : r.levels)
-        std::printf(
-            "  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3, K %.3f, aspect ratio %.2f\n",
-            l.sigma_1 / 1e3, l.sigma_u / 1e3, l.bulk_density, l.K, l.aspect_ratio);
+        std::printf("  sigma_1 %6.1f kPa: sigma_u %7.3f kPa, bulk density %6.0f kg/m^3 "
+                    "(solid fraction %.4f), K %.3f, aspect ratio %.2f\n",
+                    l.sigma_1 / 1e3, l.sigma_u / 1e3, l.bulk_density, l.bulk_density / spec.particles.density,
+                    l.K, l.aspect_ratio);
     } else {
       const lab::K0Result r = lab::run_k0(spec, o);
       std::printf("  K0 = %.4f at %.1f kPa\n", r.k0, spec.k0_stress / 1e3);

@@ -125,7 +125,8 @@ public:
     b.relaxation = remove_mould_and_relax(cell, run_, runner);
     b.crushing = crush(cell, run_, runner);
     if (record) record->close();
-    const json level = ept_level_json(path.consolidations.at(static_cast<std::size_t>(k)), sigma_1(k), b);
+    const json level = ept_level_json(path.consolidations.at(static_cast<std::size_t>(k)), sigma_1(k), b,
+                                      run_.particles.density);
     output::write_json(output::level_path(dir_, k), level);
     if (options_.level_done) options_.level_done(k, levels(), ept_level_from_json(level));
   }

@@ -33,10 +33,11 @@ struct EptLevel {
   double top_stress = 0, bottom_stress = 0, lateral_stress = 0; // Pa
   double height = 0;                                            // m
   double bulk_density = 0;                                      // kg/m^3
-  double K = 0;                                                 // 1, lateral / mean vertical stress
-  double confined_strain = 0;                                   // 1, of the height at the start of loading
-  double aspect_ratio = 0;                                      // 1, height / mould diameter
-  double time = 0;                                              // s simulated
+  std::optional<double> solid_fraction; // 1, bulk density / particle density; none: an old level file alone
+  double K = 0;                         // 1, lateral / mean vertical stress
+  double confined_strain = 0;           // 1, of the height at the start of loading
+  double aspect_ratio = 0;              // 1, height / mould diameter
+  double time = 0;                      // s simulated
   // The branch:
   double unloaded_height = 0;    // m, after unloading
   double crush_start_height = 0; // m, after relaxation without the mould

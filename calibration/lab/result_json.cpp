@@ -89,8 +89,11 @@ json consolidation_json(const ConfinedState& reached, double initial_height, dou
   return level;
 }
 
-json ept_level_json(const json& consolidation, double sigma_1, const EptBranch& b) {
+json ept_level_json(const json& consolidation, double sigma_1, const EptBranch& b, double particle_density) {
   json level = consolidation;
+  // Here, not in the consolidation record, so that a level branched from a checkpoint written
+  // before it has it too.
+  level["solid_fraction"] = level.at("bulk_density_kg_m3").get<double>() / particle_density;
   level["sigma_1_kPa"] = sigma_1 / 1e3;
   level["sigma_u_kPa"] = b.crushing.peak_stress / 1e3;
   level["peak_strain"] = b.crushing.peak_strain;
@@ -113,6 +116,7 @@ EptLevel ept_level_from_json(const json& j) {
   l.lateral_stress = c.lateral_stress;
   l.height = c.height;
   l.bulk_density = c.bulk_density;
+  if (j.contains("solid_fraction")) l.solid_fraction = j.at("solid_fraction").get<double>();
   l.K = j.at("lateral_ratio");
   l.confined_strain = j.at("confined_strain");
   l.aspect_ratio = j.at("aspect_ratio");
@@ -191,7 +195,16 @@ EptResult ept_result_from_json(const json& j) {
   r.fidelity = j.at("fidelity");
   r.particles = j.at("particles");
   if (j.contains("time_step_s")) r.time_step = j.at("time_step_s").get<double>();
-  for (const auto& l : j.at("levels")) r.levels.push_back(ept_level_from_json(l));
+  // Levels written before they held their solid fraction get it from the run's particle density.
+  const json density = j.contains("simulated")
+                           ? j["simulated"].value("particles", json::object()).value("density", json())
+                           : json();
+  for (const auto& l : j.at("levels")) {
+    r.levels.push_back(ept_level_from_json(l));
+    EptLevel& level = r.levels.back();
+    if (!level.solid_fraction && density.is_number())
+      level.solid_fraction = level.bulk_density / density.get<double>();
+  }
   const auto& ff = j.at("flow_function");
   r.flow_function = {ff.at("slope"), 1e3 * ff.at("intercept_kPa").get<double>(), ff.at("r2")};
   r.k0_from_loading = k0_from_json(j.at("k0_from_loading"));
@@ -203,6 +216,8 @@ json k0_summary_json(const TestSpec& spec, const TestSpec& run, const ConfinedLo
                      const ConfinedUnload& unloading, double h0, const std::vector<StageLog>& stages) {
   StageCost cost;
   cost.add(stages);
+  json at_target = loading.reached.to_json();
+  at_target["solid_fraction"] = loading.reached.bulk_density / run.particles.density;
   return {
       {"test", "k0"},
       {"provenance", provenance()},
@@ -212,7 +227,7 @@ json k0_summary_json(const TestSpec& spec, const TestSpec& run, const ConfinedLo
       {"simulated", run.to_json()},
       {"units", units},
       {"k0", loading.reached.lateral_ratio()},
-      {"at_target", loading.reached.to_json()},
+      {"at_target", at_target},
       {"initial_height_m", h0},
       {"loading", curve_to_json(loading.curve, h0)},
       {"unloading", curve_to_json(unloading.curve, h0)},

@@ -40,8 +40,10 @@ struct LoadingPath {
 nlohmann::json consolidation_json(const ConfinedState& reached, double initial_height, double diameter,
                                   double time);
 
-/// level_K.json: the consolidation record, sigma_1 (Pa) and the branch, with the provenance.
-nlohmann::json ept_level_json(const nlohmann::json& consolidation, double sigma_1, const EptBranch& branch);
+/// level_K.json: the consolidation record, sigma_1 (Pa) and the branch, with the provenance, and
+/// the solid fraction beside the bulk density (over `particle_density`, kg/m^3, the run's).
+nlohmann::json ept_level_json(const nlohmann::json& consolidation, double sigma_1, const EptBranch& branch,
+                              double particle_density);
 EptLevel ept_level_from_json(const nlohmann::json& j);
 
 /// K at the K0 stress on the loading path; none if the path has not reached it.

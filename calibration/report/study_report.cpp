@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <vector>
 
 namespace calidem::report {
@@ -36,6 +37,17 @@ std::vector<double> column(const json& levels, const char* key) {
   return v;
 }
 
+/// The run's particle density (kg/m^3), which its solid fractions are over; none if the
+/// summary holds no spec.
+std::optional<double> particle_density_of(const json& summary) {
+  for (const char* k : {"simulated", "spec"}) {
+    const json spec = summary.value(k, json::object());
+    if (spec.is_object() && spec.contains("particles") && spec["particles"].contains("density"))
+      return spec["particles"]["density"].get<double>();
+  }
+  return std::nullopt;
+}
+
 /// The moisture entry nearest to `mc` that has a measurement of the given kind.
 template <class Has> const data::MoistureData* nearest(const data::LabDataset& d, double mc, Has has) {
   const data::MoistureData* best = nullptr;
@@ -52,6 +64,7 @@ json compare_with_lab(const json& summary, const json& compare, const std::strin
   const auto& levels = summary.at("levels");
   const auto s1 = column(levels, "sigma_1_kPa"), su = column(levels, "sigma_u_kPa");
   const auto rho = column(levels, "bulk_density_kg_m3");
+  const std::optional<double> particle_density = particle_density_of(summary);
   json out = {{"lab_data", compare["lab_data"]}, {"material", d.material.name}, {"mc_percent", mc}};
 
   // Flow function: the simulated sigma_u interpolated at each lab sigma_1.
@@ -92,17 +105,31 @@ json compare_with_lab(const json& summary, const json& compare, const std::strin
     json pts = json::array();
     for (std::size_t k = 0; k < s1.size(); ++k) {
       const double lab = interpolate(ls, lr, s1[k]);
-      pts.push_back({{"sigma_1_kPa", s1[k]},
-                     {"sim_kg_m3", rho[k]},
-                     {"lab_kg_m3", lab},
-                     {"lab_uncertainty_kg_m3", bd->bulk_density->points.front().density_uncertainty},
-                     {"relative_deviation", (rho[k] - lab) / lab}});
+      json pt = {{"sigma_1_kPa", s1[k]},
+                 {"sim_kg_m3", rho[k]},
+                 {"lab_kg_m3", lab},
+                 {"lab_uncertainty_kg_m3", bd->bulk_density->points.front().density_uncertainty},
+                 {"relative_deviation", (rho[k] - lab) / lab}};
+      // Each side over its own particle density (issue 28, finding 3); the lab's only where its
+      // data state a solid density.
+      if (particle_density) pt["sim_solid_fraction"] = rho[k] / *particle_density;
+      if (d.densities.solid) pt["lab_solid_fraction"] = lab / *d.densities.solid;
+      if (particle_density && d.densities.solid) {
+        const double lab_phi = lab / *d.densities.solid, sim_phi = rho[k] / *particle_density;
+        pt["solid_fraction_relative_deviation"] = (sim_phi - lab_phi) / lab_phi;
+      }
+      pts.push_back(pt);
     }
     out["bulk_density"] = {{"lab_mc_percent", bd->mc_percent},
                            {"note",
                             "the lab's bulk densities were measured at other moisture contents than the "
                             "flow functions; the nearest is used"},
                            {"points", pts}};
+    if (particle_density) out["bulk_density"]["sim_particle_density_kg_m3"] = *particle_density;
+    if (d.densities.solid) {
+      out["bulk_density"]["lab_solid_density_kg_m3"] = *d.densities.solid;
+      out["bulk_density"]["lab_solid_density_reference"] = d.densities.solid_reference;
+    }
   }
   const auto* k0 = nearest(d, mc, [](const data::MoistureData& m) { return m.k0.has_value(); });
   if (k0 && summary.contains("k0_from_loading") && !summary["k0_from_loading"].is_null())
@@ -259,10 +286,14 @@ json study_report(const json& study, const std::string& study_file, const std::s
               dem::io::read_json_file((folder / ("level_" + std::to_string(k) + ".json")).string()));
       entry["complete"] = false;
       entry["finished_levels"] = json::array();
-      for (const auto& l : done)
-        entry["finished_levels"].push_back({{"sigma_1_kPa", l["sigma_1_kPa"]},
-                                            {"sigma_u_kPa", l["sigma_u_kPa"]},
-                                            {"bulk_density_kg_m3", l["bulk_density_kg_m3"]}});
+      for (const auto& l : done) {
+        json level = {{"sigma_1_kPa", l["sigma_1_kPa"]},
+                      {"sigma_u_kPa", l["sigma_u_kPa"]},
+                      {"bulk_density_kg_m3", l["bulk_density_kg_m3"]}};
+        if (l.contains("solid_fraction"))
+          level["solid_fraction"] = l["solid_fraction"]; // level files since issue 28
+        entry["finished_levels"].push_back(level);
+      }
       cases.push_back(entry);
       continue;
     }
@@ -271,17 +302,22 @@ json study_report(const json& study, const std::string& study_file, const std::s
     entry["fidelity"] = s["fidelity"];
     entry["particles"] = s["particles"];
     entry["surface_energy_J_m2"] = s["spec"]["contact"]["surface_energy"];
+    // The run's particle density: its solid fractions are the bulk densities over it, also for
+    // summaries written before the levels held them.
+    const std::optional<double> particle_density = particle_density_of(s);
+    if (particle_density) entry["particle_density_kg_m3"] = *particle_density;
     entry["flow_function"] = s["flow_function"];
     json levels = json::array();
-    for (const auto& l : s["levels"])
-      levels.push_back({{"sigma_1_kPa", l["sigma_1_kPa"]},
-                        {"sigma_u_kPa", l["sigma_u_kPa"]},
-                        {"peak_strain", l["peak_strain"]},
-                        {"bulk_density_kg_m3", l["bulk_density_kg_m3"]},
-                        {"lateral_ratio", l["lateral_ratio"]},
-                        {"aspect_ratio", l["aspect_ratio"]},
-                        {"confined_strain", l["confined_strain"]},
-                        {"crush_ended", l["crush_ended"]}});
+    for (const auto& l : s["levels"]) {
+      json level = {
+          {"sigma_1_kPa", l["sigma_1_kPa"]},         {"sigma_u_kPa", l["sigma_u_kPa"]},
+          {"peak_strain", l["peak_strain"]},         {"bulk_density_kg_m3", l["bulk_density_kg_m3"]},
+          {"lateral_ratio", l["lateral_ratio"]},     {"aspect_ratio", l["aspect_ratio"]},
+          {"confined_strain", l["confined_strain"]}, {"crush_ended", l["crush_ended"]}};
+      if (particle_density)
+        level["solid_fraction"] = l["bulk_density_kg_m3"].get<double>() / *particle_density;
+      levels.push_back(level);
+    }
     entry["levels"] = levels;
     entry["k0_from_loading"] = s["k0_from_loading"];
     entry["cost"] = s["cost"];

@@ -22,6 +22,7 @@ json summary(double scale, double k0, double wall) {
   return {{"fidelity", "full"},
           {"particles", 100},
           {"spec", {{"contact", {{"surface_energy", 8}}}}},
+          {"simulated", {{"particles", {{"density", 4000}}}}},
           {"flow_function", json::object()},
           {"levels", levels},
           {"k0_from_loading", {{"K", k0}, {"vertical_stress_kPa", 50}}},
@@ -46,7 +47,9 @@ TEST_CASE("a study report compares with the lab and the reference and flags unfi
   fs::create_directories(tmp.path("runs/unfinished"));
   calidem::lab::output::write_json(tmp.path("runs/full/summary.json"), summary(1.0, 0.40, 100));
   calidem::lab::output::write_json(tmp.path("runs/reduced/summary.json"), summary(1.1, 0.44, 10));
-  calidem::lab::output::write_json(tmp.path("runs/unfinished/level_0.json"), level(20, 3, 2100));
+  json unfinished_level = level(20, 3, 2100);
+  unfinished_level["solid_fraction"] = 2100.0 / 4000;
+  calidem::lab::output::write_json(tmp.path("runs/unfinished/level_0.json"), unfinished_level);
   const std::string lab = std::string(CALIDEM_SOURCE_DIR) + "/experiments_data/kprs.json";
   const json study = {{"cases",
                        {{{"name", "full"}, {"compare", {{"lab_data", lab}, {"mc_percent", 1}}}},
@@ -61,6 +64,20 @@ TEST_CASE("a study report compares with the lab and the reference and flags unfi
   CHECK(p["sim_sigma_u_kPa"].get<double>() == doctest::Approx(6.79));
   CHECK(p["residual_kPa"].get<double>() == doctest::Approx(0.19));
   CHECK(full["lab"]["k0"]["lab_k0"].get<double>() == doctest::Approx(0.241)); // nearest MC 0.2 %
+  // Solid fractions beside the bulk densities (issue 28): the run's over its particle density
+  // (4000 kg/m^3 here), the lab's over the KPRS solid density the seed states (3700 kg/m^3).
+  CHECK(full["particle_density_kg_m3"].get<double>() == 4000);
+  CHECK(full["levels"][1]["solid_fraction"].get<double>() == doctest::Approx((2000 + 5 * 60.0) / 4000));
+  const auto& bd = full["lab"]["bulk_density"];
+  CHECK(bd["lab_solid_density_kg_m3"].get<double>() == 3700);
+  CHECK(bd["lab_solid_density_reference"].get<std::string>().find("section 2.1") != std::string::npos);
+  for (const auto& q : bd["points"]) {
+    const double sim = q["sim_kg_m3"], lab_rho = q["lab_kg_m3"];
+    CHECK(q["sim_solid_fraction"].get<double>() == doctest::Approx(sim / 4000));
+    CHECK(q["lab_solid_fraction"].get<double>() == doctest::Approx(lab_rho / 3700));
+    CHECK(q["solid_fraction_relative_deviation"].get<double>() ==
+          doctest::Approx((sim / 4000 - lab_rho / 3700) / (lab_rho / 3700)));
+  }
   const auto& fc = r["cases"][1]["fidelity_check"];
   CHECK(fc["max_abs_sigma_u_deviation"].get<double>() == doctest::Approx(0.1));
   CHECK(fc["max_abs_bulk_density_deviation"].get<double>() == doctest::Approx(0.0));
@@ -69,6 +86,7 @@ TEST_CASE("a study report compares with the lab and the reference and flags unfi
   const auto& u = r["cases"][2];
   CHECK_FALSE(u["complete"].get<bool>());
   CHECK(u["finished_levels"].size() == 1);
+  CHECK(u["finished_levels"][0]["solid_fraction"].get<double>() == 2100.0 / 4000);
   CHECK_FALSE(u.contains("flow_function"));
 }
 

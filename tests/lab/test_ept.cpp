@@ -120,6 +120,14 @@ TEST_CASE("flow function: no strength without cohesion and sigma_u growing with 
   CHECK(weak.levels[1].crushing.size() == file["levels"][1]["crushing"]["time_s"].size());
   CHECK(weak.flow_function.intercept == file["flow_function"]["intercept_kPa"].get<double>() * 1e3);
   CHECK(weak.k0_from_loading.has_value() == !file["k0_from_loading"].is_null());
+  // Each level's solid fraction beside its bulk density: over the particles' density (issue 28).
+  const double particle_density = small_cell(8).scaled().particles.density;
+  for (std::size_t k = 0; k < weak.levels.size(); ++k) {
+    CAPTURE(k);
+    REQUIRE(weak.levels[k].solid_fraction.has_value());
+    CHECK(*weak.levels[k].solid_fraction == weak.levels[k].bulk_density / particle_density);
+    CHECK(file["levels"][k]["solid_fraction"].get<double>() == *weak.levels[k].solid_fraction);
+  }
 
   SUBCASE("a run resumed from its last checkpoint gives the same result") {
     namespace fs = std::filesystem;
