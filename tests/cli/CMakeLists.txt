@@ -265,13 +265,23 @@ set_tests_properties(cli:calibrate-status PROPERTIES LABELS cli)
 # computing, to the same numbers: the run folders are not in git, and a change of behaviour
 # shows here. (kprs_surface_energy is not: its report predates a change of the local search;
 # reports/kprs_surface_energy/README.md.)
-foreach(replay "calibrate;kprs_joint" "calibrate;kpbo_surface_energy" "sensitivity;sensitivity"
-               "report;paper_table2" "report;fidelity")
+# The calibrations' EPT run counts, which their reports predate, are the distinct run folders of
+# their evaluations (docs/calibration.md, the table of shipped studies): kprs_joint 104 of 32 x 4
+# moisture contents, kpbo_surface_energy 59 of its 85 evaluations.
+foreach(replay "calibrate;kprs_joint;ept_runs_computed=104;ept_runs_reused=0"
+               "calibrate;kpbo_surface_energy;ept_runs_computed=59;ept_runs_reused=0"
+               "sensitivity;sensitivity" "report;paper_table2" "report;fidelity")
   list(GET replay 0 kind)
   list(GET replay 1 study)
+  list(LENGTH replay n)
+  set(expected "")
+  if(n GREATER 2)
+    list(SUBLIST replay 2 -1 expected)
+  endif()
   add_test(NAME cli:replay-${study}
            COMMAND python3 ${CLI_DIR}/replay_report.py $<TARGET_FILE:calidem> ${PROJECT_SOURCE_DIR}
-                   ${CMAKE_CURRENT_BINARY_DIR}/replay/${study} ${kind} studies/${study}.json reports/${study})
+                   ${CMAKE_CURRENT_BINARY_DIR}/replay/${study} ${kind} studies/${study}.json reports/${study}
+                   ${expected})
   set_tests_properties(cli:replay-${study} PROPERTIES LABELS cli)
 endforeach()
 
@@ -281,6 +291,14 @@ add_test(NAME cli:report-curves-file
          COMMAND sh -c "CALIDEM_PYTHON=/nonexistent '$<TARGET_FILE:calidem>' report '${PLOT_DATA}/study.json' --runs '${PLOT_DATA}' --output '${PLOT_WORK}/curves' >/dev/null && \$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_curves_file.py' '${PLOT_DATA}/a' '${PLOT_WORK}/curves/a'"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli:report-curves-file PROPERTIES LABELS cli)
+
+# The Bayesian search's posterior samples file, the corner plot drawn from it, and calidem predict's
+# surface-energy interval and flow-function band, against numpy on the same samples (stand-in;
+# needs python3-h5py, python3-numpy, python3-matplotlib).
+add_test(NAME cli:posterior-outputs
+         COMMAND sh -c "\$(command -v /usr/bin/python3 || command -v python3) '${CLI_DIR}/check_posterior_outputs.py' '$<TARGET_FILE:calidem>' '${PROJECT_SOURCE_DIR}' '${PLOT_WORK}/posterior'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli:posterior-outputs PROPERTIES LABELS cli)
 
 # Every committed report file, and what calidem report, map, predict, and calibrate and
 # sensitivity with the stand-in model, write now from the test data, against the JSON Schema of
