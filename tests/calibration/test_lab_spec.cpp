@@ -118,7 +118,8 @@ TEST_CASE("eepa_rules reach the contact law, and a spec at the seed's rules reco
   CHECK(error_of(R"({"eepa_rules": {"wall_adhesion": "no"}})").find("t.json.eepa_rules.wall_adhesion") == 0);
 }
 
-TEST_CASE("contact.rolling_model C reaches the contact law with its damping; model A specs record neither") {
+TEST_CASE(
+    "contact.rolling_model C reaches the contact law with its damping, and model A specs record neither") {
   const auto parse = [](const char* text) { return parse_test_spec(nlohmann::json::parse(text), "t.json"); };
   const TestSpec seed = parse(R"({"fidelity": "reduced"})");
   CHECK(seed.contact.rolling_model == RollingModel::A);

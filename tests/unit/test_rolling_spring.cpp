@@ -300,7 +300,7 @@ TEST_CASE("rolling model C (d): a bed gives identical bytes on 1, 2, 3 and chang
   CHECK(same_bytes(one, continue_bed(bed, 0)));
 }
 
-TEST_CASE("rolling model C (d): checkpoint round trip of the rolling history; another law is refused") {
+TEST_CASE("rolling model C (d): checkpoint round trip of the rolling history, and another law is refused") {
   calidem::test::TempDir dir;
   World w = rolling_c_bed(); // on one thread: the thread counts are the test above
   const ContactHistoryState before = w.state().contacts;
