@@ -4,6 +4,7 @@
 // the file edge, report.json (format calidem-calibration-report, docs/file-formats.md), in the
 // file's units (stresses kPa). SI here.
 #include "calibration/report/misfit_terms.hpp"
+#include "calibration/report/posterior_samples.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -85,6 +86,8 @@ struct ProblemReport {
   // written by their types in calib/ (bayes_search.hpp, posterior.hpp, warm_start.hpp), which
   // this layer cannot name: key -> JSON object.
   std::map<std::string, nlohmann::json> search_sections;
+  // The samples its "posterior" section summarises (posterior_samples.h5, not report.json).
+  std::optional<ProblemSamples> posterior_samples;
 };
 
 /// The fitted point with other seeds, as an estimate of the packing noise.
@@ -122,6 +125,11 @@ struct CalibrationReport {
   long evaluations = 0;
   long evaluations_computed_this_run = 0;
   long evaluations_replayed_from_history = 0;
+  // Distinct virtual-EPT runs (run specs) of this study's own evaluations, and of the warm-start
+  // evaluations its surrogate used that are not among them; from the history alone, so a replay
+  // gives the same numbers (calib/ept_runs.hpp). 0 for a model that runs no EPT (the stand-in).
+  long ept_runs_computed = 0;
+  long ept_runs_reused = 0;
   double evaluation_wall_s = 0; // s, summed over the evaluations
   double wall_s_this_run = 0;   // s
   std::string history;          // path of history.h5
