@@ -277,6 +277,9 @@ private:
   /// what each pair does to its partner into the pair's slot.
   DEM_ALWAYS_INLINE void pair_chunk(std::size_t c, const NeighborList& list, Spheres& s, double dt,
                                     std::size_t& pair_contacts, double& max_rel) {
+    // Counted in locals: through the references every contact would store them to memory.
+    std::size_t contacts = 0;
+    double rel = max_rel;
     const std::size_t end = std::min(s.size(), (c + 1) * chunk_rows);
     for (std::size_t ii = c * chunk_rows; ii < end; ++ii) {
       const auto i = static_cast<Index>(ii);
@@ -312,12 +315,14 @@ private:
         row_force += r.force;
         row_torque += arm_1 * n_cross_f + r.rolling_torque;
         partner_load_[p] = {r.force, arm_2 * n_cross_f - r.rolling_torque};
-        ++pair_contacts;
-        max_rel = std::max(max_rel, g.overlap / std::min(s.radius[i], s.radius[j]));
+        ++contacts;
+        rel = std::max(rel, g.overlap / std::min(s.radius[i], s.radius[j]));
       }
       s.force[i] = row_force;
       s.torque[i] = row_torque;
     }
+    pair_contacts += contacts;
+    max_rel = rel;
   }
 
   /// The loads of spheres [c * chunk_rows, ...): the row's sums, then the column's partner
@@ -327,12 +332,17 @@ private:
                                    const std::vector<std::uint32_t>& near_walls, Spheres& s,
                                    std::vector<Wall>& walls, double dt, std::size_t& wall_contacts,
                                    double& max_rel) {
+    std::size_t contacts = 0;
+    double rel = max_rel;
     const std::size_t end = std::min(s.size(), (chunk + 1) * chunk_rows);
     for (std::size_t ii = chunk * chunk_rows; ii < end; ++ii) {
       const auto i = static_cast<Index>(ii);
       Vec3 f = s.force[i], t = s.torque[i]; // the row's sums
       for (Index k = list.col_start[i]; k < list.col_start[i + 1]; ++k) {
-        const PartnerLoad& l = partner_load_[list.col_pair[k]];
+        // A pair apart holds the zero load: the same zero from one line in cache instead of its
+        // own slot (about two thirds of the listed pairs in a dense bed), without a branch.
+        const Index p = list.col_pair[k];
+        const PartnerLoad& l = pair_touching_[p] ? partner_load_[p] : apart_;
         f -= l.force;
         t += l.torque;
       }
@@ -361,12 +371,14 @@ private:
         wall_force_[w][i] = r.force;
         f += r.force;
         t += arm * c.normal.cross(r.force) + r.rolling_torque;
-        ++wall_contacts;
-        max_rel = std::max(max_rel, c.overlap / s.radius[i]);
+        ++contacts;
+        rel = std::max(rel, c.overlap / s.radius[i]);
       }
       s.force[i] = f;
       s.torque[i] = t;
     }
+    wall_contacts += contacts;
+    max_rel = rel;
   }
 
   /// Every wall's load in one parallel pass over blocks of spheres (one barrier for all walls).
@@ -415,6 +427,7 @@ private:
     Vec3 torque = Vec3::Zero(); // N m, on the partner
   };
   std::vector<PartnerLoad> partner_load_;
+  PartnerLoad apart_;                              // what every pair apart holds in partner_load_
   std::vector<std::vector<History>> wall_history_; // [wall][sphere]
   std::vector<WallLoad> wall_partial_;             // [block][wall] partial sums, kept to save an allocation
   std::vector<std::vector<std::uint8_t>> wall_touching_;
