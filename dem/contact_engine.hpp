@@ -1,9 +1,9 @@
 #pragma once
 // The force loop for one contact law. Each sphere's row of pairs is one thread's work: the row's
 // forces on the sphere are summed there, and what each pair does to its partner goes into a
-// per-pair slot; once a sphere's column slots are all written, its column and then its walls are
-// added. The order of every sum is fixed (row, column, walls), so results are bitwise identical
-// for any number of threads, without atomic additions.
+// per-pair slot; a second pass adds each sphere's column slots and then its walls. The order of
+// every sum is fixed (row, column, walls), so results are bitwise identical for any number of
+// threads, without atomics.
 #include "dem/contact/contact_law.hpp"
 #include "dem/input_error.hpp"
 #include "dem/neighbor_list.hpp"
@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <bit>
 #include <cstdint>
 #include <memory>
@@ -219,69 +218,13 @@ public:
 
   ContactStats compute(const NeighborList& list, const std::vector<std::uint32_t>& near_walls, Spheres& s,
                        std::vector<Wall>& walls, double dt, std::int64_t parallel_threshold) override {
-    const std::size_t n = s.size(), chunks = (n + chunk_rows - 1) / chunk_rows;
+    const auto n = static_cast<std::int64_t>(s.size());
     std::size_t pair_contacts = 0, wall_contacts = 0;
     double max_rel = 0;
 
-    // Chunk c's sums may start once the rows of chunks first_chunk_[c] .. c are evaluated.
-    chunk_done_.assign(chunks, 0);
-    first_chunk_.resize(chunks);
-    for (std::size_t c = 0; c < chunks; ++c) {
-      Index first = static_cast<Index>(c * chunk_rows);
-      for (std::size_t j = c * chunk_rows; j < std::min(n, (c + 1) * chunk_rows); ++j)
-        first = std::min(first, list.col_first_row[j]);
-      first_chunk_[c] = first / chunk_rows;
-    }
-    const auto ready = [&](std::size_t c) {
-      for (std::size_t k = first_chunk_[c]; k <= c; ++k)
-        if (!std::atomic_ref<std::uint8_t>(chunk_done_[k]).load(std::memory_order_acquire)) return false;
-      return true;
-    };
-
-    // Chunks of rows are handed out in order; each thread, between chunks of rows, takes the
-    // next chunk of sums whose columns are complete. One sweep over the spheres instead of two,
-    // and a column's loads are read while still in cache. Which thread does what varies, but
-    // every sum has one fixed order (row, column, walls), so the result is bitwise the same for
-    // any number of threads.
-    std::atomic<std::size_t> next_rows{0}, next_sums{0};
-#pragma omp parallel if (static_cast <std::int64_t>(n) > parallel_threshold) reduction(+ : pair_contacts, wall_contacts) reduction(max : max_rel)
-    {
-      const auto take_sums = [&] {
-        for (std::size_t c = next_sums.load(std::memory_order_relaxed); c < chunks && ready(c);)
-          if (next_sums.compare_exchange_weak(c, c + 1, std::memory_order_relaxed)) {
-            sum_chunk(c, list, near_walls, s, walls, dt, wall_contacts, max_rel);
-            ++c;
-          }
-      };
-      for (std::size_t c; (c = next_rows.fetch_add(1, std::memory_order_relaxed)) < chunks;) {
-        pair_chunk(c, list, s, dt, pair_contacts, max_rel);
-        std::atomic_ref<std::uint8_t>(chunk_done_[c]).store(1, std::memory_order_release);
-        take_sums();
-      }
-      // Every row is evaluated past the barrier, so the sums left are all ready. The barrier
-      // waits as OpenMP's do (spin, then sleep): a thread waiting for the rows being evaluated
-      // by a thread that the system has descheduled must not spin for its time slice.
-#pragma omp barrier
-      take_sums();
-    }
-
-    // Wall loads: block partial sums of a fixed block size, added in block order.
-    reduce_wall_loads(walls, s, parallel_threshold);
-    return {pair_contacts, wall_contacts, max_rel};
-  }
-
-private:
-  static constexpr std::size_t chunk_rows = 256;
-
-  /// The pair forces of rows [c * chunk_rows, ...): each row's own sums into s.force / s.torque,
-  /// what each pair does to its partner into the pair's slot.
-  DEM_ALWAYS_INLINE void pair_chunk(std::size_t c, const NeighborList& list, Spheres& s, double dt,
-                                    std::size_t& pair_contacts, double& max_rel) {
-    // Counted in locals: through the references every contact would store them to memory.
-    std::size_t contacts = 0;
-    double rel = max_rel;
-    const std::size_t end = std::min(s.size(), (c + 1) * chunk_rows);
-    for (std::size_t ii = c * chunk_rows; ii < end; ++ii) {
+    // 1. Pair forces into slots.
+#pragma omp parallel for if (n > parallel_threshold) schedule(dynamic, 256) reduction(+ : pair_contacts) reduction(max : max_rel)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<Index>(ii);
       Vec3 row_force = Vec3::Zero(), row_torque = Vec3::Zero();
       for (Index p = list.row_start[i]; p < list.row_start[i + 1]; ++p) {
@@ -315,27 +258,16 @@ private:
         row_force += r.force;
         row_torque += arm_1 * n_cross_f + r.rolling_torque;
         partner_load_[p] = {r.force, arm_2 * n_cross_f - r.rolling_torque};
-        ++contacts;
-        rel = std::max(rel, g.overlap / std::min(s.radius[i], s.radius[j]));
+        ++pair_contacts;
+        max_rel = std::max(max_rel, g.overlap / std::min(s.radius[i], s.radius[j]));
       }
       s.force[i] = row_force;
       s.torque[i] = row_torque;
     }
-    pair_contacts += contacts;
-    max_rel = rel;
-  }
 
-  /// The loads of spheres [c * chunk_rows, ...): the row's sums, then the column's partner
-  /// slots in pair order, then the walls this sphere was near at the last list build (the rest
-  /// cannot touch it).
-  DEM_ALWAYS_INLINE void sum_chunk(std::size_t chunk, const NeighborList& list,
-                                   const std::vector<std::uint32_t>& near_walls, Spheres& s,
-                                   std::vector<Wall>& walls, double dt, std::size_t& wall_contacts,
-                                   double& max_rel) {
-    std::size_t contacts = 0;
-    double rel = max_rel;
-    const std::size_t end = std::min(s.size(), (chunk + 1) * chunk_rows);
-    for (std::size_t ii = chunk * chunk_rows; ii < end; ++ii) {
+    // 2. Wall forces into per-sphere slots, and 3. the per-sphere sums in fixed order.
+#pragma omp parallel for if (n > parallel_threshold) schedule(dynamic, 512) reduction(+ : wall_contacts) reduction(max : max_rel)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<Index>(ii);
       Vec3 f = s.force[i], t = s.torque[i]; // the row's sums
       for (Index k = list.col_start[i]; k < list.col_start[i + 1]; ++k) {
@@ -346,6 +278,7 @@ private:
         f -= l.force;
         t += l.torque;
       }
+      // Only the walls this sphere was near at the last list build: the rest cannot touch it.
       for (std::uint32_t mask = near_walls[i]; mask != 0; mask &= mask - 1) {
         const auto w = static_cast<std::size_t>(std::countr_zero(mask));
         const Wall& wall = walls[w];
@@ -371,16 +304,19 @@ private:
         wall_force_[w][i] = r.force;
         f += r.force;
         t += arm * c.normal.cross(r.force) + r.rolling_torque;
-        ++contacts;
-        rel = std::max(rel, c.overlap / s.radius[i]);
+        ++wall_contacts;
+        max_rel = std::max(max_rel, c.overlap / s.radius[i]);
       }
       s.force[i] = f;
       s.torque[i] = t;
     }
-    wall_contacts += contacts;
-    max_rel = rel;
+
+    // 4. Wall loads: block partial sums of a fixed block size, added in block order.
+    reduce_wall_loads(walls, s, parallel_threshold);
+    return {pair_contacts, wall_contacts, max_rel};
   }
 
+private:
   /// Every wall's load in one parallel pass over blocks of spheres (one barrier for all walls).
   void reduce_wall_loads(std::vector<Wall>& walls, const Spheres& s, std::int64_t parallel_threshold) {
     constexpr std::size_t block = 2048;
@@ -432,10 +368,6 @@ private:
   std::vector<WallLoad> wall_partial_;             // [block][wall] partial sums, kept to save an allocation
   std::vector<std::vector<std::uint8_t>> wall_touching_;
   std::vector<std::vector<Vec3>> wall_force_;
-  // Scratch of compute, kept to save allocations: per chunk of rows, whether its pair forces
-  // are done (read and written through std::atomic_ref) and the first chunk its sums need.
-  std::vector<std::uint8_t> chunk_done_;
-  std::vector<std::size_t> first_chunk_;
 };
 
 } // namespace dem

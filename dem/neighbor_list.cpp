@@ -57,8 +57,6 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   partner.clear();
   col_start.assign(n + 1, 0);
   col_pair.clear();
-  col_first_row.resize(n);
-  for (std::size_t j = 0; j < n; ++j) col_first_row[j] = static_cast<Index>(j);
   if (n == 0) return;
 
   const double max_radius = *std::max_element(radius.begin(), radius.end());
@@ -123,9 +121,6 @@ void NeighborList::build(const std::vector<Vec3>& position, const std::vector<do
   col_pair.resize(partner.size());
   std::vector<Index> fill(col_start.begin(), col_start.end() - 1);
   for (std::size_t p = 0; p < partner.size(); ++p) col_pair[fill[partner[p]]++] = static_cast<Index>(p);
-  // Rows in decreasing order: the last row to name a column is its smallest.
-  for (std::size_t i = n; i-- > 0;)
-    for (Index p = row_start[i]; p < row_start[i + 1]; ++p) col_first_row[partner[p]] = static_cast<Index>(i);
 }
 
 bool NeighborList::needs_rebuild(const std::vector<Vec3>& position, std::int64_t parallel_threshold) const {

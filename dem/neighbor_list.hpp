@@ -33,10 +33,6 @@ public:
   // increasing pair order.
   std::vector<Index> col_start;
   std::vector<Index> col_pair;
-  // Column j: the smallest row with a pair in it (j if none). Once rows col_first_row[j] .. j - 1
-  // are evaluated, column j's pair loads are final: the force loop sums a column as soon as that
-  // holds, while its loads are still in cache, instead of in a second sweep.
-  std::vector<Index> col_first_row;
 
 private:
   std::vector<Vec3> reference_position_;
