@@ -273,7 +273,10 @@ public:
       const auto i = static_cast<Index>(ii);
       Vec3 f = s.force[i], t = s.torque[i]; // the row's sums
       for (Index k = list.col_start[i]; k < list.col_start[i + 1]; ++k) {
-        const PartnerLoad& l = partner_load_[list.col_pair[k]];
+        // A pair apart holds the zero load: the same zero from one line in cache instead of its
+        // own slot (about two thirds of the listed pairs in a dense bed), without a branch.
+        const Index p = list.col_pair[k];
+        const PartnerLoad& l = pair_touching_[p] ? partner_load_[p] : apart_;
         f -= l.force;
         t += l.torque;
       }
@@ -363,6 +366,7 @@ private:
     Vec3 torque = Vec3::Zero(); // N m, on the partner
   };
   std::vector<PartnerLoad> partner_load_;
+  PartnerLoad apart_;                              // what every pair apart holds in partner_load_
   std::vector<std::vector<History>> wall_history_; // [wall][sphere]
   std::vector<WallLoad> wall_partial_;             // [block][wall] partial sums, kept to save an allocation
   std::vector<std::vector<std::uint8_t>> wall_touching_;
