@@ -219,10 +219,10 @@ TEST_CASE(
   CHECK(pool3_json["concurrency"]["problems_at_once"] == 2);
   CHECK(pool3_json["concurrency"]["dem_threads_each"] == 1);
   for (const auto* r : {&pool1, &pool3}) {
-    const json j = report::to_json(r->report);
-    CHECK(j["moisture"] == serial_json["moisture"]);
-    CHECK(j["misfit"] == serial_json["misfit"]);
-    CHECK(j["evaluations"] == serial_json["evaluations"]);
+    const json pooled = report::to_json(r->report);
+    CHECK(pooled["moisture"] == serial_json["moisture"]);
+    CHECK(pooled["misfit"] == serial_json["misfit"]);
+    CHECK(pooled["evaluations"] == serial_json["evaluations"]);
   }
 }
 
