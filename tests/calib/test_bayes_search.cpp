@@ -272,7 +272,8 @@ TEST_CASE("bayes warm start without a design: every own evaluation is a proposal
   const calib::StandinModel model;
   REQUIRE(calib::calibrate(study_of(j, dir, "a.json"), model, {dir.path("a"), -1, false}).complete);
   double warm_best = 1e300;
-  for (const auto& e : calib::read_history(dir.path("a/history.h5")).at("joint"))
+  const auto warm_history = calib::read_history(dir.path("a/history.h5")); // held: the loop reads into it
+  for (const auto& e : warm_history.at("joint"))
     if (e.ok) warm_best = std::min(warm_best, e.misfit);
   json k = j;
   k["search"]["bayes"] = {
