@@ -51,6 +51,15 @@ lab::ContactSpec predicted_parameters(const json& report, double surface_energy,
   return c;
 }
 
+const MoistureTarget& nearest_moisture(const Study& study, double mc_percent, const std::string& where) {
+  const MoistureTarget* nearest = nullptr;
+  for (const MoistureTarget& t : study.moisture)
+    if (!nearest || std::abs(t.mc_percent - mc_percent) < std::abs(nearest->mc_percent - mc_percent))
+      nearest = &t;
+  if (!nearest) throw InputError(where + ".study_source.moisture", "no moisture content");
+  return *nearest;
+}
+
 FlowFunctionPrediction simulate_prediction(const json& report, const std::string& where, double mc_percent,
                                            double surface_energy, const std::vector<double>& sigma_1,
                                            const std::string& runs_dir, const Model* model) {
@@ -58,11 +67,7 @@ FlowFunctionPrediction simulate_prediction(const json& report, const std::string
   p.mc_percent = mc_percent;
   p.parameters = predicted_parameters(report, surface_energy, where);
   const Study study = prediction_study(report, where);
-  const MoistureTarget* nearest = nullptr;
-  for (const MoistureTarget& t : study.moisture)
-    if (!nearest || std::abs(t.mc_percent - mc_percent) < std::abs(nearest->mc_percent - mc_percent))
-      nearest = &t;
-  if (!nearest) throw InputError(where + ".study_source.moisture", "no moisture content");
+  const MoistureTarget* nearest = &nearest_moisture(study, mc_percent, where);
   p.nearest_calibrated_mc = nearest->mc_percent;
   p.sigma_1 = sigma_1.empty() ? nearest->sigma_1 : sigma_1;
   p.k0_stress = nearest->k0_stress;

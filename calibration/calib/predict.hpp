@@ -46,4 +46,8 @@ FlowFunctionPrediction simulate_prediction(const nlohmann::json& report, const s
 /// the report does not hold it.
 Study prediction_study(const nlohmann::json& report, const std::string& where);
 
+/// The study's calibrated moisture content nearest to mc_percent (%), whose stresses a prediction
+/// uses by default. InputError naming `where` if the study has none.
+const MoistureTarget& nearest_moisture(const Study& study, double mc_percent, const std::string& where);
+
 } // namespace calidem::calib

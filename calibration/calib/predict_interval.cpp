@@ -123,11 +123,7 @@ FlowFunctionBand simulate_band(const json& report, const std::string& where, dou
                                int max_draws, const std::vector<double>& sigma_1, const std::string& runs_dir,
                                const Model& model) {
   const Study study = prediction_study(report, where);
-  const MoistureTarget* nearest = nullptr;
-  for (const MoistureTarget& t : study.moisture)
-    if (!nearest || std::abs(t.mc_percent - mc_percent) < std::abs(nearest->mc_percent - mc_percent))
-      nearest = &t;
-  if (!nearest) throw InputError(where + ".study_source.moisture", "no moisture content");
+  const MoistureTarget* nearest = &nearest_moisture(study, mc_percent, where);
   FlowFunctionBand band;
   band.sigma_1 = sigma_1.empty() ? nearest->sigma_1 : sigma_1;
   const RunsLock writer(runs_dir, "calidem predict --simulate (" + study.name + ", band)");

@@ -3,6 +3,7 @@
 // carried in the contact history, bounded by Coulomb friction.
 #include "dem/contact/contact_geometry.hpp"
 #include "dem/contact/damping.hpp"
+#include "dem/contact/plane_spring.hpp"
 #include "dem/types.hpp"
 
 #include <array>
@@ -43,15 +44,7 @@ struct MindlinTangential {
   DEM_ALWAYS_INLINE Result evaluate(const ContactGeometry& g, const NormalForce& nf, const Vec3& normal,
                                     const Vec3& tangential_velocity, double friction, double dt,
                                     const History& h) const {
-    // The contact plane turns with the bodies: bring the old spring into the current plane,
-    // keeping its magnitude so that rotation alone neither creates nor destroys force.
-    Vec3 spring = h.spring_force;
-    const double old_norm2 = spring.squaredNorm();
-    if (old_norm2 > 0) {
-      spring -= normal * normal.dot(spring);
-      const double new_norm2 = spring.squaredNorm();
-      if (new_norm2 > 0) spring *= std::sqrt(old_norm2 / new_norm2);
-    }
+    Vec3 spring = into_contact_plane(h.spring_force, normal); // the plane turns with the bodies
     // Incremental (not total-displacement) form: kt changes with the overlap, and the
     // increment form does no work when only the normal load changes.
     const double kt = stiffness(g);

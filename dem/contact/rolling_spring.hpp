@@ -20,6 +20,7 @@
 // one (adhesive) contact would spin about its normal for ever, so a packing never came to rest.
 // Rolling model A resists twisting too (it takes the whole omega_rel).
 #include "dem/contact/contact_geometry.hpp"
+#include "dem/contact/plane_spring.hpp"
 #include "dem/types.hpp"
 
 #include <array>
@@ -72,15 +73,7 @@ struct RollingModelC {
                                     const Vec3& normal, const Vec3& relative_omega, double rolling_friction,
                                     double dt, const History& h) const {
     if (rolling_friction == 0) return {Vec3::Zero(), {}, true};
-    // The contact plane turns with the bodies: bring the old spring into the current plane,
-    // keeping its magnitude so that rotation alone neither creates nor destroys torque.
-    Vec3 spring = h.torque;
-    const double old_norm2 = spring.squaredNorm();
-    if (old_norm2 > 0) {
-      spring -= normal * normal.dot(spring);
-      const double new_norm2 = spring.squaredNorm();
-      if (new_norm2 > 0) spring *= std::sqrt(old_norm2 / new_norm2);
-    }
+    Vec3 spring = into_contact_plane(h.torque, normal); // the plane turns with the bodies
     const Vec3 rolling_omega = relative_omega - normal * normal.dot(relative_omega);
     const double rr = g.effective_radius;
     const double kr = stiffness(normal_stiffness, rolling_friction, rr);
